@@ -1,0 +1,7 @@
+"""``python -m maglevkit`` runs the ``maglev`` command."""
+
+import sys
+
+from maglevkit.cli import main
+
+sys.exit(main())

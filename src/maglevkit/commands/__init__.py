@@ -1,0 +1,1 @@
+"""Subcommands of ``maglev``: one module each, registered in :data:`maglevkit.cli.COMMANDS`."""

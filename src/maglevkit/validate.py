@@ -1,0 +1,108 @@
+"""Input checks shared by every layer.
+
+Each check returns the cleaned value or raises :class:`maglevkit.errors.MaglevError`
+with a message that names the parameter, the value received and what is allowed, e.g.
+``"height must be a finite number > 0; got -0.019"``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from maglevkit.errors import MaglevError
+
+
+def _number(name: str, value: Any, allowed: str) -> float:
+    if isinstance(value, bool):
+        raise MaglevError(f"{name} must be {allowed}; got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise MaglevError(f"{name} must be {allowed}; got {value!r}") from None
+    if not math.isfinite(x):
+        raise MaglevError(f"{name} must be {allowed}; got {value!r}")
+    return x
+
+
+def finite(name: str, value: Any) -> float:
+    """A finite real number."""
+    return _number(name, value, "a finite number")
+
+
+def positive(name: str, value: Any) -> float:
+    """A finite number > 0."""
+    x = _number(name, value, "a finite number > 0")
+    if x <= 0:
+        raise MaglevError(f"{name} must be a finite number > 0; got {value!r}")
+    return x
+
+
+def non_negative(name: str, value: Any) -> float:
+    """A finite number >= 0."""
+    x = _number(name, value, "a finite number >= 0")
+    if x < 0:
+        raise MaglevError(f"{name} must be a finite number >= 0; got {value!r}")
+    return x
+
+
+def in_range(name: str, value: Any, lo: float, hi: float, unit: str = "") -> float:
+    """A finite number in the closed interval [lo, hi]."""
+    allowed = f"a finite number in [{lo:g}, {hi:g}]{(' ' + unit) if unit else ''}"
+    x = _number(name, value, allowed)
+    if not lo <= x <= hi:
+        raise MaglevError(f"{name} must be {allowed}; got {value!r}")
+    return x
+
+
+def integer(name: str, value: Any, minimum: int | None = None) -> int:
+    """A whole number, optionally >= minimum."""
+    allowed = "a whole number" + (f" >= {minimum}" if minimum is not None else "")
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (float, np.floating)) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise MaglevError(f"{name} must be {allowed}; got {value!r}")
+    if minimum is not None and value < minimum:
+        raise MaglevError(f"{name} must be {allowed}; got {value!r}")
+    return int(value)
+
+
+def one_of(name: str, value: Any, choices: Iterable[str]) -> str:
+    """One of a fixed set of strings."""
+    choices = tuple(choices)
+    if value not in choices:
+        raise MaglevError(f"{name} must be one of {', '.join(map(repr, choices))}; got {value!r}")
+    return value
+
+
+def finite_array(name: str, value: Any, shape: tuple[int | None, ...] | None = None) -> np.ndarray:
+    """A float array with no NaN or infinity, optionally of a given shape.
+
+    ``shape`` uses ``None`` for a free dimension, e.g. ``(None, 3)`` for N points.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise MaglevError(f"{name} must be an array of numbers; got {value!r}") from None
+    if shape is not None:
+        ok = arr.ndim == len(shape) and all(
+            want is None or have == want for have, want in zip(arr.shape, shape)
+        )
+        if not ok:
+            want_s = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+            raise MaglevError(f"{name} must have shape {want_s}; got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise MaglevError(f"{name} must hold finite numbers only; got NaN or infinity")
+    return arr
+
+
+def points(name: str, value: Any) -> tuple[np.ndarray, bool]:
+    """Points as an (N, 3) float array in m; also whether a single (3,) point was given."""
+    arr = np.asarray(value, dtype=float) if not isinstance(value, np.ndarray) else value
+    single = np.ndim(arr) == 1
+    arr = finite_array(name, np.atleast_2d(arr) if single else arr, (None, 3))
+    return arr, single
