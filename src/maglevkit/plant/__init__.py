@@ -1,0 +1,1 @@
+"""The rig model: parameters, force laws, instruments and the compiled plant kernels."""
