@@ -1,0 +1,137 @@
+"""Figures for the reproduction report and ``maglev simulate``: PNG with a CSV beside each.
+
+No physics here: a figure is a list of panels, each a list of named series of (x, y)
+numbers in the units of its axis labels. :func:`write_figure` draws the panels with
+Matplotlib's object interface (no pyplot, no display, no global state) and writes the
+same numbers as CSV beside the PNG. Both files are written atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from maglevkit.atomic import atomic_path
+
+
+@dataclass(frozen=True)
+class Series:
+    """One curve or set of markers.
+
+    Attributes
+    ----------
+    label : str
+        The legend entry and the CSV's ``series`` column.
+    x, y : array_like, shape (n,)
+        The points, in the units of the panel's axis labels.
+    style : str
+        A Matplotlib format string, e.g. ``"-"``, ``"--"``, ``"o"``.
+    """
+
+    label: str
+    x: Sequence[float] | np.ndarray
+    y: Sequence[float] | np.ndarray
+    style: str = "-"
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One set of axes.
+
+    Attributes
+    ----------
+    title, xlabel, ylabel : str
+        Axis texts; labels carry the unit, e.g. ``"position (mm)"``.
+    series : tuple of Series
+        What the panel shows.
+    yticklabels : tuple of str, optional
+        Category names for y = 0, 1, ...: for a chart of categories (e.g. one row per
+        controller).
+    legend : bool
+        Whether to draw a legend.
+    """
+
+    title: str
+    xlabel: str
+    ylabel: str
+    series: tuple[Series, ...]
+    yticklabels: tuple[str, ...] | None = None
+    legend: bool = True
+
+
+def write_figure(
+    path: str | os.PathLike, panels: Sequence[Panel], title: str = "", dpi: int = 110
+) -> tuple[Path, Path]:
+    """Draw ``panels`` one above the other into ``path`` (PNG) and their data into a CSV.
+
+    Parameters
+    ----------
+    path : path-like
+        The PNG file; the CSV goes beside it with the suffix ``.csv``.
+    panels : sequence of Panel
+        At least one.
+    title : str
+        The figure's title.
+    dpi : int
+        Resolution of the PNG.
+
+    Returns
+    -------
+    (png, csv) : tuple of Path
+    """
+    if not panels:
+        raise ValueError("panels must hold at least one Panel; got none")
+    png = Path(path)
+    fig = Figure(figsize=(7.0, 2.2 + 2.4 * len(panels)), layout="constrained")
+    axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
+    for ax, panel in zip(axes, panels, strict=True):
+        for s in panel.series:
+            ax.plot(np.asarray(s.x, float), np.asarray(s.y, float), s.style, label=s.label)
+        ax.set_title(panel.title)
+        ax.set_xlabel(panel.xlabel)
+        ax.set_ylabel(panel.ylabel)
+        ax.grid(True, alpha=0.3)
+        if panel.yticklabels is not None:
+            ax.set_yticks(range(len(panel.yticklabels)), panel.yticklabels)
+            ax.set_ylim(-0.5, len(panel.yticklabels) - 0.5)
+        if panel.legend and panel.series:
+            ax.legend(fontsize="small", loc="best")
+    if title:
+        fig.suptitle(title)
+    with atomic_path(png) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    return png, write_panels_csv(png.with_suffix(".csv"), panels)
+
+
+def write_panels_csv(path: str | os.PathLike, panels: Sequence[Panel]) -> Path:
+    """The panels' numbers in long form: ``panel,series,x,y`` with a header naming the units.
+
+    Each row is one point; ``panel`` is the panel's title, ``series`` the series label. The
+    header's ``x`` and ``y`` entries carry the first panel's axis labels when every
+    panel shares them.
+    """
+    xl = {p.xlabel for p in panels}
+    yl = {p.ylabel for p in panels}
+    header = [
+        "panel",
+        "series",
+        xl.pop() if len(xl) == 1 else "x",
+        yl.pop() if len(yl) == 1 else "y",
+    ]
+    target = Path(path)
+    with atomic_path(target) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for p in panels:
+            for s in p.series:
+                x = np.asarray(s.x, float).ravel()
+                y = np.asarray(s.y, float).ravel()
+                pts = zip(x, y, strict=True)
+                w.writerows((p.title, s.label, f"{a:.9g}", f"{b:.9g}") for a, b in pts)
+    return target

@@ -1,0 +1,159 @@
+"""The report's content model, and its rendering as one self-contained HTML page.
+
+A :class:`Document` is a title, some paragraphs and a list of :class:`Section`, each
+holding paragraphs, :class:`Table` and :class:`FigureRef`. The same document renders to
+HTML here and to Markdown in :mod:`maglevkit.report.markdown`, so the two carry the same
+content. Figures are referenced by paths relative to the page; the page loads nothing
+from the network (no scripts, fonts or style sheets from elsewhere).
+"""
+
+from __future__ import annotations
+
+import html
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from maglevkit.atomic import write_text
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of text cells.
+
+    Attributes
+    ----------
+    header : tuple of str
+        Column titles.
+    rows : tuple of tuple of str
+        Each row has one cell per column.
+    caption : str
+        A line shown above the table.
+    """
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    caption: str = ""
+
+    def __post_init__(self) -> None:
+        for r in self.rows:
+            if len(r) != len(self.header):
+                raise ValueError(
+                    f"rows must have {len(self.header)} cells like the header; got {len(r)}: {r}"
+                )
+
+
+@dataclass(frozen=True)
+class FigureRef:
+    """A figure on disk, named relative to the report.
+
+    Attributes
+    ----------
+    src : str
+        The PNG's path relative to the report's directory, with ``/`` separators.
+    caption : str
+        What it shows.
+    data : str
+        The CSV beside it, relative likewise ("" for none).
+    """
+
+    src: str
+    caption: str
+    data: str = ""
+
+
+@dataclass(frozen=True)
+class Section:
+    """A titled part of the report."""
+
+    title: str
+    paragraphs: tuple[str, ...] = ()
+    tables: tuple[Table, ...] = ()
+    figures: tuple[FigureRef, ...] = ()
+
+
+@dataclass(frozen=True)
+class Document:
+    """The whole report."""
+
+    title: str
+    paragraphs: tuple[str, ...] = ()
+    sections: tuple[Section, ...] = field(default_factory=tuple)
+
+    def figures(self) -> list[FigureRef]:
+        """Every figure the document names, in order."""
+        return [f for s in self.sections for f in s.figures]
+
+
+_STYLE = """
+body { font-family: sans-serif; max-width: 62em; margin: 2em auto; padding: 0 1em;
+       line-height: 1.45; color: #222; }
+table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.92em; }
+th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: left;
+         vertical-align: top; }
+th { background: #eee; }
+figure { margin: 1em 0 2em; }
+figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #444; }
+td.v-reproduced { background: #d9f2d9; }
+td.v-partly { background: #fff2cc; }
+td.v-not-reproduced { background: #f8d7d7; }
+"""
+
+#: Cell texts that get a colour class in HTML (verdicts).
+_VERDICT_CLASSES = {
+    "reproduced": "v-reproduced",
+    "partly": "v-partly",
+    "not reproduced": "v-not-reproduced",
+}
+
+
+def _table_html(t: Table) -> str:
+    e = html.escape
+    out = ["<table>"]
+    if t.caption:
+        out.append(f"<caption>{e(t.caption)}</caption>")
+    out.append("<tr>" + "".join(f"<th>{e(h)}</th>" for h in t.header) + "</tr>")
+    for row in t.rows:
+        cells = []
+        for c in row:
+            cls = _VERDICT_CLASSES.get(c)
+            attr = f' class="{cls}"' if cls else ""
+            cells.append(f"<td{attr}>{e(c)}</td>")
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    out.append("</table>")
+    return "\n".join(out)
+
+
+def _figure_html(f: FigureRef) -> str:
+    e = html.escape
+    data = f' (<a href="{e(f.data, quote=True)}">data</a>)' if f.data else ""
+    return (
+        f'<figure><img src="{e(f.src, quote=True)}" alt="{e(f.caption, quote=True)}">'
+        f"<figcaption>{e(f.caption)}{data}</figcaption></figure>"
+    )
+
+
+def render_html(doc: Document) -> str:
+    """The document as one HTML5 page (a string)."""
+    e = html.escape
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{e(doc.title)}</title>",
+        f"<style>{_STYLE}</style></head><body>",
+        f"<h1>{e(doc.title)}</h1>",
+    ]
+    parts += [f"<p>{e(p)}</p>" for p in doc.paragraphs]
+    for s in doc.sections:
+        parts.append(f"<h2>{e(s.title)}</h2>")
+        parts += [f"<p>{e(p)}</p>" for p in s.paragraphs]
+        parts += [_table_html(t) for t in s.tables]
+        parts += [_figure_html(f) for f in s.figures]
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def write_html(path: str | os.PathLike, doc: Document) -> Path:
+    """Write :func:`render_html` of ``doc`` to ``path`` atomically; return the path."""
+    return write_text(path, render_html(doc))
