@@ -25,6 +25,84 @@ import numpy as np
 from numba import njit
 
 from maglevkit.errors import MaglevError
+from maglevkit.validate import finite
+
+
+@njit
+def limit(u, lo, hi):
+    """``u`` clipped to ``[lo, hi]`` (A): the command limits every controller applies."""
+    return min(max(u, lo), hi)
+
+
+def per_run(name: str, value: Any, check: Any = finite) -> np.ndarray:
+    """A scalar or a (n,) array of per-run values as a 1-D float array, each checked.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, used in error messages (``"kp"``, or ``"kp[3]"`` for one
+        element of an array).
+    value : float or array_like (n,)
+        One value shared by every run, or one value per run.
+    check : callable
+        A check of :mod:`maglevkit.validate` with the signature ``check(name, x)``.
+
+    Returns
+    -------
+    numpy.ndarray (1,) or (n,)
+        The checked values, float64.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise MaglevError(
+            f"{name} must be a number or a 1-D array of numbers; got {value!r}"
+        ) from None
+    if arr.ndim > 1 or arr.size == 0:
+        raise MaglevError(
+            f"{name} must be a number or a non-empty 1-D array; got shape {arr.shape}"
+        )
+    flat = arr.reshape(-1)
+    for k, x in enumerate(flat):
+        check(name if arr.ndim == 0 else f"{name}[{k}]", x)
+    return flat
+
+
+def batch_length(arrays: dict[str, Any]) -> int:
+    """The common number of runs n of per-run arrays whose first dimension is 1 or n.
+
+    Raises
+    ------
+    MaglevError
+        If two arrays have different lengths other than 1; the message names them.
+    """
+    sizes = {name: np.shape(a)[0] for name, a in arrays.items() if np.shape(a)[0] != 1}
+    if len(set(sizes.values())) > 1:
+        detail = ", ".join(f"{name} has {size}" for name, size in sizes.items())
+        raise MaglevError(f"per-run parameters must all have the same length n; {detail}")
+    return next(iter(sizes.values()), 1)
+
+
+def pack(columns: dict[str, Any]) -> np.ndarray:
+    """Per-run columns broadcast into a parameter matrix (1, n_p) or (n, n_p).
+
+    Parameters
+    ----------
+    columns : dict of str to array_like
+        Each entry a (1,) or (n,) array (one column), or a (1, k) or (n, k) array
+        (k columns), in the order of the parameter layout.
+
+    Returns
+    -------
+    numpy.ndarray (1, n_p) or (n, n_p)
+        float64, C-contiguous.
+    """
+    blocks = {name: np.asarray(v, dtype=float) for name, v in columns.items()}
+    blocks = {name: (b[:, None] if b.ndim == 1 else b) for name, b in blocks.items()}
+    n = batch_length(blocks)
+    return np.ascontiguousarray(
+        np.hstack([np.broadcast_to(b, (n, b.shape[1])) for b in blocks.values()])
+    )
 
 
 @njit
@@ -87,7 +165,11 @@ class Controller(abc.ABC):
         return self.params.shape[0]
 
     def reset(self, n: int | None = None, y0: Any = 0.0) -> None:
-        """Start afresh for ``n`` runs (default: the parameters' batch size), first reading ``y0`` m."""
+        """Start afresh for ``n`` runs (default: the parameters' batch size).
+
+        ``y0`` (scalar or (n,), m) is the first measured position: the estimators and the
+        reference model start at rest there.
+        """
         n = self.batch_size if n is None else int(n)
         if self.batch_size not in (1, n):
             raise MaglevError(
@@ -111,7 +193,7 @@ class Controller(abc.ABC):
         self._state = np.ascontiguousarray(s.copy())
 
     def update(self, y: Any, r: Any) -> np.ndarray:
-        """One sample: measured positions ``y`` (n,) m and commands ``r`` (n,) m -> currents (n,) A."""
+        """One sample: positions ``y`` (n,) m and commands ``r`` (n,) m -> currents (n,) A."""
         n = self._state.shape[0]
         y = np.ascontiguousarray(np.broadcast_to(np.asarray(y, dtype=float), (n,)))
         r = np.ascontiguousarray(np.broadcast_to(np.asarray(r, dtype=float), (n,)))

@@ -1,0 +1,111 @@
+"""The reference model of the modified PD and of Time Delay Control (paper eq. 10).
+
+The paper prints eq. (10) as ``x_m' = -a_m1 x_m - a_m2 x_m' + b_m r``; its left side is the
+model's *acceleration* (misprint 3 of ``paper/NOTES.md``). The corrected form used here is::
+
+    x_m'' = -a_m1 x_m - a_m2 x_m' + b_m r,   a_m1 = wn**2, a_m2 = 2 zeta wn, b_m = a_m1
+
+(unit DC gain). In the controllers it is discretized exactly for a command held over each
+sample (zero-order hold), so its sampled step response equals the continuous one at the
+sample instants.
+
+Packed layout (``REFERENCE_SIZE`` = 9 columns, at some offset ``j`` of a controller's
+parameter vector): ``a_m1 (1/s^2), a_m2 (1/s), b_m (1/s^2), Phi11, Phi12 (s), Phi21 (1/s),
+Phi22, Gamma1, Gamma2 (1/s)`` where ``[x_m, v_m](k+1) = Phi [x_m, v_m](k) + Gamma r(k)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import control
+import numpy as np
+from numba import njit
+from scipy.linalg import expm
+
+from maglevkit.control.base import batch_length, per_run
+from maglevkit.validate import positive
+
+#: Number of packed parameter columns of the reference model.
+REFERENCE_SIZE = 9
+
+#: The paper's reference model (section 4): natural frequency, rad/s.
+PAPER_OMEGA_N = 4.5
+#: The paper's reference model (section 4): damping ratio.
+PAPER_ZETA = 0.89
+
+
+def coefficients(omega_n: Any, zeta: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The coefficients ``a_m1 = wn^2`` (1/s^2), ``a_m2 = 2 zeta wn`` (1/s), ``b_m = a_m1``.
+
+    Parameters
+    ----------
+    omega_n : float or array_like (n,)
+        Natural frequency, rad/s, > 0.
+    zeta : float or array_like (n,)
+        Damping ratio, > 0.
+
+    Returns
+    -------
+    a_m1, a_m2, b_m : numpy.ndarray (1,) or (n,)
+    """
+    wn = per_run("omega_n", omega_n, positive)
+    z = per_run("zeta", zeta, positive)
+    batch_length({"omega_n": wn, "zeta": z})
+    wn, z = np.broadcast_arrays(wn, z)
+    a_m1 = wn**2
+    return a_m1, 2.0 * z * wn, a_m1.copy()
+
+
+def statespace(omega_n: float = PAPER_OMEGA_N, zeta: float = PAPER_ZETA) -> control.StateSpace:
+    """The continuous reference model as a python-control system.
+
+    States ``[x_m (m), v_m (m/s)]``, input ``r`` (m), output ``x_m`` (m).
+    """
+    a_m1, a_m2, b_m = (float(c[0]) for c in coefficients(omega_n, zeta))
+    return control.ss([[0.0, 1.0], [-a_m1, -a_m2]], [[0.0], [b_m]], [[1.0, 0.0]], [[0.0]])
+
+
+def zoh(a_m1: float, a_m2: float, b_m: float, sample_time: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold discretization of the model: ``Phi`` (2, 2) and ``Gamma`` (2,)."""
+    m = np.zeros((3, 3))
+    m[0, 1] = 1.0
+    m[1, 0], m[1, 1], m[1, 2] = -a_m1, -a_m2, b_m
+    e = expm(m * sample_time)
+    return e[:2, :2], e[:2, 2]
+
+
+def reference_params(omega_n: Any, zeta: Any, sample_time: float) -> np.ndarray:
+    """The packed reference-model parameters, (1, 9) or (n, 9); see the module docstring.
+
+    Parameters
+    ----------
+    omega_n : float or array_like (n,)
+        Natural frequency, rad/s.
+    zeta : float or array_like (n,)
+        Damping ratio.
+    sample_time : float
+        Ts, s.
+    """
+    a_m1, a_m2, b_m = coefficients(omega_n, zeta)
+    rows = []
+    for c1, c2, cb in zip(a_m1, a_m2, b_m, strict=True):
+        phi, gamma = zoh(c1, c2, cb, sample_time)
+        rows.append([c1, c2, cb, *phi.ravel(), *gamma])
+    return np.array(rows)
+
+
+@njit
+def model_acceleration(p, j, x, v, r):
+    """The model's acceleration ``-a_m1 x - a_m2 v + b_m r`` (m/s^2) at position ``x`` m,
+    velocity ``v`` m/s and command ``r`` m, with the coefficients packed at ``p[j:]``."""
+    return -p[j] * x - p[j + 1] * v + p[j + 2] * r
+
+
+@njit
+def reference_advance(p, j, s, i, r):
+    """Advance the model state ``s[i], s[i+1]`` = ``(x_m, v_m)`` by one sample under ``r``."""
+    x = s[i]
+    v = s[i + 1]
+    s[i] = p[j + 3] * x + p[j + 4] * v + p[j + 7] * r
+    s[i + 1] = p[j + 5] * x + p[j + 6] * v + p[j + 8] * r
