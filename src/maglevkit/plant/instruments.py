@@ -1,0 +1,211 @@
+"""The rig's instruments: Hall sensor and its calibration, A/D and D/A, amplifier.
+
+The paper names a Honeywell SS49 Hall sensor, 12-bit A/D and D/A, and an HP 6023A
+power supply, and leaves their spans, gains and the sensor's placement open
+(``NOTES.md``). Every choice below is a parameter; the defaults and why they were
+chosen are in ``docs/plant.md``. The chains themselves are the compiled kernels
+:func:`maglevkit.plant.kernels.measure` and :func:`~maglevkit.plant.kernels.actuate`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from maglevkit.errors import MaglevError
+from maglevkit.plant import kernels
+from maglevkit.plant.params import Params, group, param
+
+SENSOR_KINDS = ("ideal", "hall")
+AMPLIFIER_MODES = ("voltage", "current")
+
+
+@dataclass(frozen=True)
+class Calibration(Params):
+    """Static calibration of the sensor: a least-squares polynomial z(v) over a range.
+
+    The magnet is held at ``points`` equally spaced positions in [z_min, z_max] with the
+    coil current at ``current``; the noise-free sensor output is recorded and a
+    polynomial of ``degree`` in the voltage is fitted to the positions. The paper gives
+    the sensor's usable range as 1-2 mm, hence the default range.
+    """
+
+    z_min: float = param(1.0e-3, "m", ("non_negative",), "lowest calibration position")
+    z_max: float = param(2.0e-3, "m", ("positive",), "highest calibration position")
+    points: int = param(11, "", ("integer", 2), "calibration positions")
+    degree: int = param(1, "", ("integer", 1), "polynomial degree of z(v), 1 to 3")
+    current: float = param(0.0, "A", ("finite",), "coil current during the calibration")
+
+    def _check(self) -> None:
+        if self.z_max <= self.z_min:
+            raise MaglevError(f"z_max must be > z_min = {self.z_min!r} m; got {self.z_max!r}")
+        if self.degree > 3:
+            raise MaglevError(f"degree must be a whole number in [1, 3]; got {self.degree!r}")
+        if self.points <= self.degree:
+            raise MaglevError(
+                f"points must be > degree = {self.degree}; got {self.points!r}"
+            )
+
+
+@dataclass(frozen=True)
+class Sensor(Params):
+    """Position sensor: an SS49-class ratiometric Hall sensor on the axis, or an ideal one.
+
+    ``hall``: the sensor sits on the axis, ``distance`` below the magnet's bottom face
+    when the magnet rests at z = 0, so it sees the magnet's axial field at
+    ``distance + z`` plus the coil's field ``feedthrough * i``; its output is
+    ``null_voltage + sensitivity * B``, clipped to [output_min, output_max].
+    ``ideal``: ``v = ideal_gain * z`` exactly, and the calibration is its exact inverse.
+    """
+
+    kind: str = param("hall", "", ("choice", SENSOR_KINDS), "sensor model")
+    distance: float = param(2.5e-3, "m", ("non_negative",),
+                            "sensor below the magnet's bottom face at z = 0 (assumed)")
+    null_voltage: float = param(2.5, "V", ("finite",), "output at zero field (5 V supply)")
+    sensitivity: float = param(14.0, "V/T", ("positive",),
+                               "1.4 mV/G, SS49E typical at 5 V (assumed)")
+    output_min: float = param(0.8, "V", ("finite",), "output saturates below at (assumed)")
+    output_max: float = param(4.2, "V", ("finite",), "output saturates above at (assumed)")
+    feedthrough: float = param(2.41e-3, "T/A", ("finite",),
+                               "coil field at the sensor per ampere (eq. 1 over 456 turns)")
+    noise_std: float = param(1.0e-3, "V", ("non_negative",),
+                             "rms noise at the sensor output (assumed)")
+    ideal_gain: float = param(1000.0, "V/m", ("positive",),
+                              "output per metre of the ideal sensor (1 V/mm)")
+    calibration: Calibration = group(Calibration, "static calibration to position")
+
+    def _check(self) -> None:
+        if self.output_max <= self.output_min:
+            raise MaglevError(
+                f"output_max must be > output_min = {self.output_min!r} V; "
+                f"got {self.output_max!r}"
+            )
+
+
+@dataclass(frozen=True)
+class Converter(Params):
+    """An A/D or D/A converter: ``bits`` over [v_min, v_max] V; step (v_max - v_min) / 2**bits.
+
+    With ``quantize = false`` the converter is ideal: no rounding and no clipping.
+    """
+
+    bits: int = param(12, "", ("integer", 1), "resolution (sec. 4: 12-bit)")
+    v_min: float = param(0.0, "V", ("finite",), "span low end (assumed)")
+    v_max: float = param(5.0, "V", ("finite",), "span high end (assumed)")
+    quantize: bool = param(True, "", ("flag",), "round to codes and clip to the span")
+
+    def _check(self) -> None:
+        if self.v_max <= self.v_min:
+            raise MaglevError(f"v_max must be > v_min = {self.v_min!r} V; got {self.v_max!r}")
+        if self.bits > 32:
+            raise MaglevError(f"bits must be a whole number in [1, 32]; got {self.bits!r}")
+
+    @property
+    def step(self) -> float:
+        """One code's width, V."""
+        return (self.v_max - self.v_min) / 2**self.bits
+
+    def vector(self) -> list[float]:
+        """``[on, lo, hi, levels]`` as packed in the kernels' vectors."""
+        return [float(self.quantize), self.v_min, self.v_max, float(2**self.bits)]
+
+
+@dataclass(frozen=True)
+class Amplifier(Params):
+    """The coil driver, programmed by the D/A.
+
+    ``voltage``: an HP 6023A-class supply in voltage mode, output ``voltage_gain``
+    times the D/A voltage (0-5 V programs 0-20 V), clipped to [voltage_min, voltage_max];
+    unipolar, so it cannot drive a negative current. ``current``: an ideal current
+    source, output ``current_gain`` times the D/A voltage, clipped to
+    [current_min, current_max]; the coil current follows it at once.
+    With ``saturate = false`` there are no output limits.
+    """
+
+    mode: str = param("voltage", "", ("choice", AMPLIFIER_MODES), "amplifier type")
+    voltage_gain: float = param(4.0, "V/V", ("positive",), "20 V / 5 V programming (assumed)")
+    current_gain: float = param(6.0, "A/V", ("positive",), "30 A / 5 V programming (assumed)")
+    voltage_min: float = param(0.0, "V", ("finite",), "lowest output voltage")
+    voltage_max: float = param(20.0, "V", ("finite",), "highest output voltage (HP 6023A)")
+    current_min: float = param(0.0, "A", ("finite",), "lowest output current")
+    current_max: float = param(30.0, "A", ("finite",), "highest output current (HP 6023A)")
+    saturate: bool = param(True, "", ("flag",), "apply the output limits")
+
+    def _check(self) -> None:
+        if self.voltage_max <= self.voltage_min:
+            raise MaglevError(
+                f"voltage_max must be > voltage_min = {self.voltage_min!r} V; "
+                f"got {self.voltage_max!r}"
+            )
+        if self.current_max <= self.current_min:
+            raise MaglevError(
+                f"current_max must be > current_min = {self.current_min!r} A; "
+                f"got {self.current_max!r}"
+            )
+
+
+def sensor_vector(sensor: Sensor, magnet: Any, adc: Converter) -> np.ndarray:
+    """Pack and calibrate the sensor chain (layout ``SP_*`` in :mod:`~maglevkit.plant.kernels`).
+
+    ``magnet`` supplies ``bscale`` (T), ``radius`` and ``height`` (m).
+    """
+    sp = np.zeros(kernels.SP_SIZE)
+    sp[kernels.SP_KIND] = SENSOR_KINDS.index(sensor.kind)
+    sp[kernels.SP_IDEAL_GAIN] = sensor.ideal_gain
+    sp[kernels.SP_BSCALE : kernels.SP_VHIGH + 1] = [
+        magnet.bscale, magnet.radius, magnet.height, sensor.distance, sensor.feedthrough,
+        sensor.null_voltage, sensor.sensitivity, sensor.output_min, sensor.output_max,
+    ]
+    sp[kernels.SP_ADC_ON : kernels.SP_ADC_LEVELS + 1] = adc.vector()
+    sp[kernels.SP_CAL0 : kernels.SP_CAL0 + 4] = calibration_coefficients(sp, sensor)
+    return sp
+
+
+def calibration_coefficients(sp: np.ndarray, sensor: Sensor) -> np.ndarray:
+    """Coefficients ``[c0, c1, c2, c3]`` of z(v), m, for the sensor packed in ``sp``.
+
+    The ideal sensor gets its exact inverse ``z = v / ideal_gain``; the Hall sensor a
+    least-squares polynomial through its noise-free output over the calibration range.
+
+    Raises
+    ------
+    MaglevError
+        If the output does not vary over the calibration range (the sensor saturates).
+    """
+    coeffs = np.zeros(4)
+    if sensor.kind == "ideal":
+        coeffs[1] = 1.0 / sensor.ideal_gain
+        return coeffs
+    cal = sensor.calibration
+    z = np.linspace(cal.z_min, cal.z_max, cal.points)
+    v = kernels.sensor_voltage_many(sp, z, np.full_like(z, cal.current))
+    if np.unique(v).size <= cal.degree:
+        raise MaglevError(
+            f"sensor.calibration: the sensor output is flat over [{cal.z_min:g}, {cal.z_max:g}]"
+            f" m (saturated at {v[0]:g} V); move the range or the sensor"
+        )
+    coeffs[: cal.degree + 1] = np.polynomial.polynomial.polyfit(v, z, cal.degree)
+    return coeffs
+
+
+def actuator_vector(amplifier: Amplifier, dac: Converter, resistance: float) -> np.ndarray:
+    """Pack the actuator chain (layout ``AP_*``); ``resistance`` is the nominal coil's, ohm.
+
+    In voltage mode the command ``u`` A becomes ``u R / voltage_gain`` D/A volts, so the
+    steady coil current equals the command; in current mode ``u / current_gain``.
+    """
+    voltage = amplifier.mode == "voltage"
+    gain = amplifier.voltage_gain if voltage else amplifier.current_gain
+    lo, hi = ((amplifier.voltage_min, amplifier.voltage_max) if voltage
+              else (amplifier.current_min, amplifier.current_max))
+    ap = np.zeros(kernels.AP_SIZE)
+    ap[kernels.AP_MODE] = AMPLIFIER_MODES.index(amplifier.mode)
+    ap[kernels.AP_VOLTS_PER_A] = (resistance if voltage else 1.0) / gain
+    ap[kernels.AP_DAC_ON : kernels.AP_DAC_LEVELS + 1] = dac.vector()
+    ap[kernels.AP_GAIN] = gain
+    ap[kernels.AP_SATURATE] = float(amplifier.saturate)
+    ap[kernels.AP_OUT_MIN] = lo
+    ap[kernels.AP_OUT_MAX] = hi
+    return ap

@@ -1,0 +1,303 @@
+"""The rig: one tree of frozen, validated parameters, with TOML in and out.
+
+Coordinates (``docs/architecture.md``): ``z`` is the magnet's upward displacement from
+its rest on the support, ``z = 0``; the gap to the solenoid is ``h - z``. Every value is
+SI. :meth:`Rig.paper` holds the paper's values and the documented defaults for what it
+leaves open; :meth:`Rig.ideal` the same rig with ideal instruments, for tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import tomli_w
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+from maglevkit import atomic
+from maglevkit.errors import MaglevError
+from maglevkit.plant import kernels
+from maglevkit.plant.force_law import (
+    LAWS,
+    ForceLaw,
+    ForceModel,
+    experimental_vector,
+    linear_vector,
+    table_vector,
+)
+from maglevkit.plant.instruments import (
+    AMPLIFIER_MODES,
+    Amplifier,
+    Converter,
+    Sensor,
+    actuator_vector,
+    sensor_vector,
+)
+from maglevkit.plant.linearize import Linearization, linearize
+from maglevkit.plant.params import Params, from_dict, group, is_group, param, to_dict
+
+MU0 = 4e-7 * math.pi  # permeability of free space, N/A^2 (sec. 2)
+
+
+@dataclass(frozen=True)
+class Coil(Params):
+    """The solenoid as a circuit: ``L di/dt = v - R i``.
+
+    Defaults: R from 456 turns of AWG 24, about 31 m at 84.2 mOhm/m (``NOTES.md``);
+    L from Wheeler's multilayer formula for that winding (equivalent radius 9.5 mm,
+    length 19 mm, depth 6 mm). :meth:`from_solenoid` takes both from the magnetics.
+    """
+
+    resistance: float = param(2.6, "ohm", ("positive",), "winding resistance at 20 C")
+    inductance: float = param(2.0e-3, "H", ("positive",), "self-inductance")
+
+    @classmethod
+    def from_solenoid(cls, solenoid: Any) -> Coil:
+        """R and L of a :class:`maglevkit.magnetics.SquareSolenoid`."""
+        return cls(resistance=solenoid.resistance, inductance=solenoid.inductance)
+
+    @property
+    def time_constant(self) -> float:
+        """L / R, s."""
+        return self.inductance / self.resistance
+
+
+@dataclass(frozen=True)
+class Magnet(Params):
+    """The NdFeB disc magnet, uniformly magnetized along the axis (sec. 2)."""
+
+    moment: float = param(0.2243, "A m^2", ("positive",),
+                          "dipole moment as stated (Br = 0.321 T would give 0.100)")
+    radius: float = param(5.0e-3, "m", ("positive",), "10 mm diameter")
+    height: float = param(5.0e-3, "m", ("positive",), "5 mm height")
+
+    @classmethod
+    def from_remanence(cls, br: float = 0.321, radius: float = 5.0e-3,
+                       height: float = 5.0e-3) -> Magnet:
+        """The magnet whose moment is ``Br V / mu0`` (the Br-derived alternative), Br in T."""
+        return cls(moment=br * math.pi * radius**2 * height / MU0, radius=radius, height=height)
+
+    @property
+    def bscale(self) -> float:
+        """``mu0 M / 2`` with M = moment / volume, T: the scale of the on-axis field."""
+        return MU0 * self.moment / (2.0 * math.pi * self.radius**2 * self.height)
+
+
+@dataclass(frozen=True)
+class Stops(Params):
+    """Mechanical stops: the support below and the solenoid above, m."""
+
+    z_min: float = param(0.0, "m", ("finite",), "the support (magnet at rest)")
+    z_max: float = param(5.0e-3, "m", ("finite",), "touching the solenoid (z = h)")
+
+    def _check(self) -> None:
+        if self.z_max <= self.z_min:
+            raise MaglevError(f"z_max must be > z_min = {self.z_min!r} m; got {self.z_max!r}")
+
+
+@dataclass(frozen=True)
+class Rig(Params):
+    """The whole rig. Build with :meth:`paper`, :meth:`ideal`, :meth:`from_toml` or :meth:`with_`.
+
+    The packed vectors for the compiled kernels come from :meth:`sensor_params`,
+    :meth:`actuator_params` and :meth:`plant_params`.
+    """
+
+    mass: float = param(7.34e-3, "kg", ("positive",), "levitated object (sec. 3.1)")
+    gravity: float = param(9.81, "m/s^2", ("positive",), "gravitational acceleration")
+    h: float = param(5.0e-3, "m", ("positive",), "gap at rest, magnet top to solenoid (eq. 3)")
+    sample_time: float = param(1.0e-3, "s", ("positive",), "sampling period Ts = L (sec. 3.3)")
+    delay_samples: int = param(0, "", ("integer", 0), "extra samples of computation delay")
+    control_start: float = param(0.5, "s", ("non_negative",), "control starts (sec. 4)")
+    stops: Stops = group(Stops, "mechanical stops")
+    force: ForceModel = group(ForceModel, "force law")
+    coil: Coil = group(Coil, "the solenoid as a circuit")
+    magnet: Magnet = group(Magnet, "the permanent magnet")
+    amplifier: Amplifier = group(Amplifier, "coil driver")
+    sensor: Sensor = group(Sensor, "position sensor")
+    adc: Converter = group(Converter, "A/D converter of the sensor")
+    dac: Converter = group(Converter, "D/A converter of the amplifier's program input")
+
+    def _check(self) -> None:
+        if self.stops.z_max > self.h:
+            raise MaglevError(
+                f"stops.z_max must be <= h = {self.h!r} m (the solenoid); got {self.stops.z_max!r}"
+            )
+        if not self.stops.z_min <= self.force.linear_z0 < self.h:
+            raise MaglevError(
+                f"force.linear_z0 must be in [stops.z_min, h) = [{self.stops.z_min:g}, "
+                f"{self.h:g}) m; got {self.force.linear_z0!r}"
+            )
+        cal = self.sensor.calibration
+        if cal.z_min < self.stops.z_min or cal.z_max > self.stops.z_max:
+            raise MaglevError(
+                f"sensor.calibration range [{cal.z_min:g}, {cal.z_max:g}] m must lie within "
+                f"the stops [{self.stops.z_min:g}, {self.stops.z_max:g}] m"
+            )
+
+    # -- presets ------------------------------------------------------------------------
+    @classmethod
+    def paper(cls) -> Rig:
+        """The paper's rig with the documented defaults for everything it leaves open."""
+        return cls()
+
+    @classmethod
+    def ideal(cls, law: str = "experimental") -> Rig:
+        """The paper's rig with ideal instruments and ``law``.
+
+        Ideal sensor (``y = z``), no noise, no A/D or D/A quantization, and an ideal
+        current source without limits (the coil current equals the command at once).
+        """
+        return cls.paper().with_(**IDEAL_CHANGES, **{"force.law": law})
+
+    # -- derived models -----------------------------------------------------------------
+    @cached_property
+    def force_law(self) -> ForceLaw:
+        """The rig's force law as vectorized functions of z (m) and i (A)."""
+        return ForceLaw(self.plant_params())
+
+    def linearize(self, z0: float, i0: float | None = None) -> Linearization:
+        """Linearize about position ``z0`` m and current ``i0`` A (default: equilibrium).
+
+        See :func:`maglevkit.plant.linearize.linearize`.
+        """
+        return linearize(self.force_law, self.mass, self.gravity, z0, i0)
+
+    def equilibrium_current(self, z: Any) -> np.ndarray | float:
+        """The current, A, that holds the magnet at ``z`` m (any shape)."""
+        law = self.force_law
+        return (self.mass * self.gravity - law.force(z, 0.0)) / law.dforce_di(z, 0.0)
+
+    # -- packed vectors for the kernels -------------------------------------------------
+    def sensor_params(self) -> np.ndarray:
+        """Sensor chain vector for :func:`~maglevkit.plant.kernels.measure` (``SP_*``)."""
+        return self._sensor_params.copy()
+
+    @cached_property
+    def _sensor_params(self) -> np.ndarray:
+        return sensor_vector(self.sensor, self.magnet, self.adc)
+
+    def actuator_params(self) -> np.ndarray:
+        """Actuator chain vector for :func:`~maglevkit.plant.kernels.actuate` (``AP_*``)."""
+        return actuator_vector(self.amplifier, self.dac, self.coil.resistance)
+
+    def plant_params(self) -> np.ndarray:
+        """Plant vector for :func:`~maglevkit.plant.kernels.derivs` (``PP_*``)."""
+        return self._plant_params.copy()
+
+    @cached_property
+    def _plant_params(self) -> np.ndarray:
+        head = [self.mass, self.gravity, self.coil.resistance, self.coil.inductance,
+                float(AMPLIFIER_MODES.index(self.amplifier.mode))]
+        law = self.force.law
+        if law == "experimental":
+            body = experimental_vector(self.force)
+        elif law == "theoretical":
+            from maglevkit.plant.theoretical import phi_table
+
+            body = table_vector(*phi_table(self.magnet, self.h, self.force.table_points))
+        else:
+            exp = self.with_(**{"force.law": "experimental"})
+            lin = exp.linearize(self.force.linear_z0)
+            body = linear_vector(lin.z0, lin.i0, self.mass * self.gravity, lin.K_z, lin.K_i)
+        return np.array([*head, float(LAWS.index(law)), self.h, *body])
+
+    # -- the numpy-facing API: the same kernels, over arrays ------------------------------
+    def sensor_voltage(self, z: Any, i: Any = 0.0) -> np.ndarray | float:
+        """Noise-free sensor output, V, at positions ``z`` m and currents ``i`` A."""
+        return _map(kernels.sensor_voltage_many, self._sensor_params, z, i)
+
+    def measure(self, z: Any, i: Any = 0.0, noise: Any = 0.0) -> np.ndarray | float:
+        """The position the controller reads, m; ``noise`` in V at the sensor output."""
+        return _map(kernels.measure_many, self._sensor_params, z, i, noise)
+
+    def actuate(self, u: Any) -> np.ndarray | float:
+        """Amplifier output for current commands ``u`` A: V or A by the amplifier mode."""
+        return _map(kernels.actuate_many, self.actuator_params(), u)
+
+    def derivs(self, z: Any, v: Any, i: Any, q: Any, f_ext: Any = 0.0,
+               dm: Any = 0.0) -> tuple[np.ndarray | float, ...]:
+        """``(dz/dt, dv/dt, di/dt)`` as in :func:`~maglevkit.plant.kernels.derivs`."""
+        return _map(kernels.derivs_many, self._plant_params, z, v, i, q, f_ext, dm)
+
+    # -- TOML ---------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The tree as nested dicts of plain values (the TOML file's content)."""
+        return to_dict(self)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> Rig:
+        """Build from nested dicts; every key is required, unknown keys are errors."""
+        return from_dict(cls, data)
+
+    def to_toml_string(self) -> str:
+        """The rig as TOML: SI units, each value followed by its unit and meaning."""
+        return TOML_HEADER + _toml_table(self, "")
+
+    def to_toml(self, path: str | Path) -> Path:
+        """Write the rig to ``path`` as TOML (atomically); return the path."""
+        return atomic.write_text(path, self.to_toml_string())
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Rig:
+        """Read a rig written by :meth:`to_toml` (or by hand: every key required)."""
+        with open(path, "rb") as fh:
+            try:
+                data = tomllib.load(fh)
+            except tomllib.TOMLDecodeError as exc:
+                raise MaglevError(f"{path}: not valid TOML: {exc}") from None
+        try:
+            return cls.from_dict(data)
+        except MaglevError as exc:
+            raise MaglevError(f"{path}: {exc}") from None
+
+
+#: Changes that turn a rig's instruments ideal (see :meth:`Rig.ideal`).
+IDEAL_CHANGES: dict[str, Any] = {
+    "sensor.kind": "ideal",
+    "sensor.noise_std": 0.0,
+    "adc.quantize": False,
+    "dac.quantize": False,
+    "amplifier.mode": "current",
+    "amplifier.current_gain": 1.0,
+    "amplifier.saturate": False,
+}
+
+TOML_HEADER = """\
+# maglevkit rig. All values are SI: m, s, kg, A, V, T, ohm, H.
+# z is the magnet's upward displacement from its rest on the support; the gap is h - z.
+# Every key is required; `maglev rig` prints the defaults.
+"""
+
+
+def _toml_table(obj: Params, prefix: str) -> str:
+    lines, tables = [], []
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if is_group(f):
+            name = f"{prefix}{f.name}"
+            tables.append(f"\n[{name}]  # {f.metadata['doc']}\n" + _toml_table(value, name + "."))
+        else:
+            text = tomli_w.dumps({f.name: value}).rstrip("\n")
+            unit = f.metadata["unit"]
+            lines.append(f"{text}  # {unit + ', ' if unit else ''}{f.metadata['doc']}\n")
+    return "".join(lines) + "".join(tables)
+
+
+def _map(many: Any, params: np.ndarray, *args: Any) -> Any:
+    """Call a ``*_many`` kernel on broadcast arrays; restore the shape (floats for scalars)."""
+    arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+    shape = arrs[0].shape
+    out = many(params, *(np.ascontiguousarray(a.ravel()) for a in arrs))
+    if out.ndim == 2:
+        return tuple(float(x[0]) if not shape else x.reshape(shape) for x in out)
+    return float(out[0]) if not shape else out.reshape(shape)
