@@ -1,0 +1,151 @@
+"""Step-response metrics of a run, for the response after control start.
+
+All metrics use the true position z (not the measurement) over the window
+``t >= start``, where ``start`` is the control start. With ``z0 = z(start)`` the initial
+value, ``zf`` the final value (the mean of z over the last ``final_window`` seconds) and
+``dz = zf - z0`` the step size:
+
+settling time
+    ``t_s - start``, where ``t_s`` is the first sample after which every sample satisfies
+    ``|z - zf| < threshold * |dz|`` (2 % by default). ``inf`` if the last sample is outside
+    the band. This is :func:`control.step_info`'s definition applied to ``z - z0`` on the
+    time axis ``t - start`` with ``yfinal = zf - z0`` (the band relative to the final value
+    of the response measured from its start, which is the step size).
+overshoot
+    ``100 * max(0, max(sign(dz) * (z - zf))) / |dz|`` %, 0 when ``dz == 0``.
+steady-state error
+    ``rf - zf`` m, with ``rf`` the mean reference over the same final window.
+IAE
+    ``sum(|r - z|) * Ts`` over the window, m·s (rectangle rule, the samples being the
+    held values of a sampled-data loop).
+peak current
+    ``max |i|`` over the window, A.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from maglevkit.errors import MaglevError
+from maglevkit.validate import in_range, positive
+
+#: The metric names, in the order :class:`Metrics` holds them.
+METRIC_NAMES = (
+    "settling_time",
+    "overshoot",
+    "steady_state_error",
+    "iae",
+    "peak_current",
+    "final_value",
+)
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Per-run step-response metrics, each of shape (n,).
+
+    Attributes
+    ----------
+    settling_time : ndarray
+        s from the window start; ``inf`` when the response never settles.
+    overshoot : ndarray
+        % of the step size.
+    steady_state_error : ndarray
+        Final reference minus final position, m.
+    iae : ndarray
+        Integral of the absolute tracking error, m·s.
+    peak_current : ndarray
+        A.
+    final_value : ndarray
+        Mean position over the final window, m.
+    """
+
+    settling_time: np.ndarray
+    overshoot: np.ndarray
+    steady_state_error: np.ndarray
+    iae: np.ndarray
+    peak_current: np.ndarray
+    final_value: np.ndarray
+
+    def __getitem__(self, index) -> Metrics:
+        """The metrics of some runs, still as arrays: ``m[k]`` has shape (1,)."""
+        index = [index] if isinstance(index, (int, np.integer)) else index
+        return Metrics(*(getattr(self, f.name)[index] for f in fields(self)))
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """``{name: (n,) array}`` in :data:`METRIC_NAMES` order."""
+        return {name: getattr(self, name) for name in METRIC_NAMES}
+
+    @classmethod
+    def concatenate(cls, parts: list[Metrics]) -> Metrics:
+        """Join the metrics of consecutive groups of runs."""
+        return cls(*(np.concatenate([getattr(p, name) for p in parts]) for name in METRIC_NAMES))
+
+
+def step_metrics(
+    t: np.ndarray,
+    z: np.ndarray,
+    r: np.ndarray,
+    i: np.ndarray,
+    *,
+    start: float,
+    threshold: float = 0.02,
+    final_window: float = 0.2,
+) -> Metrics:
+    """Step-response metrics of runs sampled on a uniform grid (module docstring).
+
+    Parameters
+    ----------
+    t : ndarray (T,)
+        Sample times, s, uniformly spaced.
+    z, r, i : ndarray (n, T) or (T,)
+        True position m, reference m and coil current A.
+    start : float
+        Window start (the control start), s; must leave at least one sample.
+    threshold : float
+        Settling band as a fraction of the step size (0, 1).
+    final_window : float
+        Length of the window whose mean gives the final values, s (> 0).
+
+    Returns
+    -------
+    Metrics
+        Arrays of shape (n,) (n = 1 for 1-D input).
+    """
+    threshold = in_range("threshold", threshold, 0.0, 1.0)
+    final_window = positive("final_window", final_window)
+    t = np.asarray(t, dtype=float)
+    z, r, i = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (z, r, i))
+    ts = t[1] - t[0] if t.size > 1 else 1.0
+    tol = 1e-9 * ts
+    after = t >= start - tol
+    if not after.any():
+        raise MaglevError(f"start must leave at least one sample; got {start!r} s")
+    tw, zw, rw, iw = t[after], z[:, after], r[:, after], i[:, after]
+    final = tw >= tw[-1] - final_window + tol
+    z0 = zw[:, 0]
+    zf = zw[:, final].mean(axis=1)
+    rf = rw[:, final].mean(axis=1)
+    dz = zf - z0
+
+    outside = np.abs(zw - zf[:, None]) >= threshold * np.abs(dz)[:, None]
+    last = outside.shape[1] - 1 - np.argmax(outside[:, ::-1], axis=1)
+    settled = np.where(outside.any(axis=1), last + 1, 0)
+    settling = np.full(z.shape[0], np.inf)
+    ok = settled < tw.size
+    settling[ok] = tw[settled[ok]] - tw[0]
+
+    excess = np.max(np.sign(dz)[:, None] * (zw - zf[:, None]), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        overshoot = np.where(dz != 0, 100.0 * np.maximum(excess, 0.0) / np.abs(dz), 0.0)
+
+    return Metrics(
+        settling_time=settling,
+        overshoot=overshoot,
+        steady_state_error=rf - zf,
+        iae=np.abs(rw - zw).sum(axis=1) * ts,
+        peak_current=np.abs(iw).max(axis=1),
+        final_value=zf,
+    )
