@@ -1,0 +1,102 @@
+"""Force and torque on the magnet's dipole cloud in the coil's field (eq. 2).
+
+For dipoles ``m_k`` at ``r_k`` around the magnet's centre ``c``:
+
+``F = sum_k (m_k . grad) B(r_k)``, i.e. ``F_i = sum_k G_ij(r_k) m_kj`` (eq. 2), and
+
+``T = sum_k m_k x B(r_k) + (r_k - c) x F_k``, the torque about the centre on the magnet
+as one rigid body: the dipoles' own torques plus the moments of their forces (the second
+term vanishes in a uniform gradient; Magpylib's ``getFT`` uses the same definition with
+``pivot="centroid"``).
+
+Both fields are linear in the coil's current, so on the axis ``F_z = i phi(gap)``;
+:func:`axial_force_per_amp` gives ``phi``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from maglevkit import validate
+from maglevkit.errors import MaglevError
+from maglevkit.magnetics.magnets import CylinderMagnet
+
+
+def magnet_force(coil, magnet: CylinderMagnet, centres, current: float):
+    """Force and torque on ``magnet`` centred at ``centres`` in the field of ``coil``.
+
+    Parameters
+    ----------
+    coil : SquareSolenoid
+        Or any object with ``field_and_gradient(points, current) -> (B, G)``.
+    magnet : CylinderMagnet
+        The magnet; its dipole cloud is placed around each centre.
+    centres : array_like, shape (N, 3) or (3,)
+        Positions of the magnet's centre, m.
+    current : float
+        Coil current, A.
+
+    Returns
+    -------
+    F, T : ndarray, each shape (N, 3) or (3,)
+        Force on the magnet, N, and torque about its centre, N m.
+    """
+    centres, single = validate.points("centres", centres)
+    offsets, moments = magnet.cloud()
+    points = (centres[:, None, :] + offsets[None, :, :]).reshape(-1, 3)
+    b, g = coil.field_and_gradient(points, current)
+    shape = (centres.shape[0], offsets.shape[0], 3)
+    b = b.reshape(shape)
+    f_k = np.einsum("nkij,kj->nki", g.reshape(shape + (3,)), moments)
+    force = f_k.sum(axis=1)
+    torque = (np.cross(moments[None, :, :], b) + np.cross(offsets[None, :, :], f_k)).sum(axis=1)
+    if single:
+        return force[0], torque[0]
+    return force, torque
+
+
+def centres_on_axis(coil, magnet: CylinderMagnet, gaps) -> np.ndarray:
+    """Centres (G, 3), m, of ``magnet`` on the z axis below ``coil`` at the given gaps.
+
+    The gap is the distance from the magnet's top (its highest point) down from the
+    coil's bottom face ``z = -coil.height / 2``: the centre is at
+    ``z = -coil.height/2 - gap - magnet.half_extent_z``.
+
+    Parameters
+    ----------
+    gaps : array_like, shape (G,) or float
+        Gaps, m, each >= 0.
+    """
+    gaps = np.atleast_1d(validate.finite_array("gaps", gaps))
+    if gaps.ndim != 1:
+        raise MaglevError(f"gaps must have shape (G,); got shape {gaps.shape}")
+    if np.any(gaps < 0):
+        raise MaglevError(
+            f"gaps must be >= 0 m (magnet below the coil); got min {gaps.min():g}"
+        )
+    centres = np.zeros((gaps.size, 3))
+    centres[:, 2] = -0.5 * coil.height - gaps - magnet.half_extent_z
+    return centres
+
+
+def axial_force_per_amp(coil, magnet: CylinderMagnet, gaps) -> np.ndarray:
+    """Vertical force per ampere on the magnet on the axis, ``phi(gap)``, N/A.
+
+    Since B is linear in the current, ``F_z(gap, i) = i * phi(gap)`` exactly (the
+    magnet is rigid and its moment fixed). Equal to ``magnet_force(coil, magnet,
+    centres_on_axis(coil, magnet, gaps), 1.0)[0][:, 2]``.
+
+    Parameters
+    ----------
+    coil : SquareSolenoid
+    magnet : CylinderMagnet
+    gaps : array_like, shape (G,)
+        Distance from the magnet's top to the coil's bottom face, m, each >= 0.
+
+    Returns
+    -------
+    phi : ndarray, shape (G,)
+        N/A; positive lifts the magnet.
+    """
+    force, _ = magnet_force(coil, magnet, centres_on_axis(coil, magnet, gaps), 1.0)
+    return force[:, 2]

@@ -1,0 +1,222 @@
+"""Closed-form Biot–Savart field and field gradient of finite straight current filaments.
+
+For a filament from ``a`` to ``b`` carrying current ``I`` and a point ``r``, with
+``r1 = r - a``, ``r2 = r - b``, ``R1 = |r1|``, ``R2 = |r2|``:
+
+.. math::
+
+    \\mathbf B = \\frac{\\mu_0 I}{4\\pi}\\,(\\mathbf r_1 \\times \\mathbf r_2)\\,f,
+    \\qquad f = \\frac{R_1 + R_2}{R_1 R_2\\,(R_1 R_2 + \\mathbf r_1\\cdot\\mathbf r_2)}.
+
+This form is exact on the filament's axial extension (there ``r1 x r2 = 0`` and the
+denominator is ``2 R1^2 R2^2``), where the textbook ``cos(theta1) - cos(theta2)`` form
+loses digits. Beside the filament, ``R1 R2 + r1.r2`` cancels; it is then evaluated as
+``|r1 x r2|^2 / (R1 R2 - r1.r2)``, which is the same number without the cancellation.
+
+The Jacobian ``G[i, j] = dB_i/dx_j`` is the derivative of that closed form:
+
+.. math::
+
+    G = \\frac{\\mu_0 I}{4\\pi}\\left([\\mathbf d]_\\times f
+        + (\\mathbf r_1 \\times \\mathbf r_2)\\,(\\nabla f)^T\\right),\\quad
+    \\nabla f = f\\left[(\\hat r_1 + \\hat r_2)\\left(\\frac{1}{R_1+R_2}
+        - \\frac{R_1+R_2}{Q}\\right) - \\frac{\\mathbf r_1}{R_1^2}
+        - \\frac{\\mathbf r_2}{R_2^2}\\right],
+
+with ``d = b - a``, ``Q = R1 R2 + r1.r2`` and ``[d]x`` the cross-product matrix of ``d``.
+
+Regularization
+--------------
+A filament's field diverges as ``1/rho`` at distance ``rho`` from it. A point within
+``CORE_RELATIVE * |b - a|`` of a filament (of the closed segment, endpoints included)
+receives no field and no gradient from that filament; every other point gets the exact
+closed form, which is finite. So the result is finite everywhere and never NaN: on a
+filament it is the field of the other filaments. Inside a winding made of filaments the
+field is the exact field of those filaments (large near each one, as for any line
+current), not the field of a distributed current density.
+
+The kernel is compiled with Numba and loops over all point–segment pairs in one pass,
+in parallel over points; it needs memory for the output only (no ``N x S`` temporaries).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from maglevkit import validate
+from maglevkit.errors import MaglevError
+
+#: mu_0 / (4 pi) in T m / A (the SI value of mu_0 = 4 pi 1e-7 N/A^2, as in the paper).
+MU0_OVER_4PI = 1e-7
+
+#: Radius, relative to the segment's length, inside which a segment contributes nothing.
+CORE_RELATIVE = 1e-9
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _kernel(points, starts, ends, currents, with_gradient, out_b, out_g):
+    """Accumulate B (N, 3) and, if ``with_gradient``, G (N, 3, 3) into the zeroed outputs."""
+    n_points = points.shape[0]
+    n_segments = starts.shape[0]
+    for n in numba.prange(n_points):
+        px = points[n, 0]
+        py = points[n, 1]
+        pz = points[n, 2]
+        b0 = 0.0
+        b1 = 0.0
+        b2 = 0.0
+        g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        for s in range(n_segments):
+            ax = px - starts[s, 0]
+            ay = py - starts[s, 1]
+            az = pz - starts[s, 2]
+            bx = px - ends[s, 0]
+            by = py - ends[s, 1]
+            bz = pz - ends[s, 2]
+            dx = ends[s, 0] - starts[s, 0]
+            dy = ends[s, 1] - starts[s, 1]
+            dz = ends[s, 2] - starts[s, 2]
+            length = np.sqrt(dx * dx + dy * dy + dz * dz)
+            core = CORE_RELATIVE * length
+            r1 = np.sqrt(ax * ax + ay * ay + az * az)
+            r2 = np.sqrt(bx * bx + by * by + bz * bz)
+            if r1 <= core or r2 <= core:
+                continue
+            cx = ay * bz - az * by
+            cy = az * bx - ax * bz
+            cz = ax * by - ay * bx
+            cross2 = cx * cx + cy * cy + cz * cz
+            dot = ax * bx + ay * by + az * bz
+            prod = r1 * r2
+            if dot >= 0.0:
+                q = prod + dot
+            else:
+                if cross2 <= (core * length) ** 2:
+                    continue
+                q = cross2 / (prod - dot)
+            rsum = r1 + r2
+            k = MU0_OVER_4PI * currents[s]
+            f = k * rsum / (prod * q)
+            b0 += cx * f
+            b1 += cy * f
+            b2 += cz * f
+            if with_gradient:
+                h = 1.0 / rsum - rsum / q
+                w1 = h / r1 - 1.0 / (r1 * r1)
+                w2 = h / r2 - 1.0 / (r2 * r2)
+                fx = f * (w1 * ax + w2 * bx)
+                fy = f * (w1 * ay + w2 * by)
+                fz = f * (w1 * az + w2 * bz)
+                g00 += cx * fx
+                g01 += cx * fy - dz * f
+                g02 += cx * fz + dy * f
+                g10 += cy * fx + dz * f
+                g11 += cy * fy
+                g12 += cy * fz - dx * f
+                g20 += cz * fx - dy * f
+                g21 += cz * fy + dx * f
+                g22 += cz * fz
+        out_b[n, 0] = b0
+        out_b[n, 1] = b1
+        out_b[n, 2] = b2
+        if with_gradient:
+            out_g[n, 0, 0] = g00
+            out_g[n, 0, 1] = g01
+            out_g[n, 0, 2] = g02
+            out_g[n, 1, 0] = g10
+            out_g[n, 1, 1] = g11
+            out_g[n, 1, 2] = g12
+            out_g[n, 2, 0] = g20
+            out_g[n, 2, 1] = g21
+            out_g[n, 2, 2] = g22
+
+
+def _inputs(points, starts, ends, currents):
+    """Validated, contiguous float64 inputs and whether a single (3,) point was given."""
+    pts, single = validate.points("points", points)
+    starts = validate.finite_array("starts", starts, (None, 3))
+    ends = validate.finite_array("ends", ends, (None, 3))
+    if ends.shape != starts.shape:
+        raise MaglevError(
+            f"ends must have the shape of starts {starts.shape}; got shape {ends.shape}"
+        )
+    currents = validate.finite_array("currents", currents)
+    if currents.ndim == 0:
+        currents = np.full(starts.shape[0], float(currents))
+    if currents.shape != (starts.shape[0],):
+        raise MaglevError(
+            f"currents must be a number or have shape ({starts.shape[0]},), one per segment; "
+            f"got shape {currents.shape}"
+        )
+    as_c = np.ascontiguousarray
+    return as_c(pts), as_c(starts), as_c(ends), as_c(currents), single
+
+
+def field_and_gradient(points, starts, ends, currents, with_gradient=True):
+    """B (N, 3) in T and, if ``with_gradient``, G (N, 3, 3) in T/m, else None.
+
+    The shared entry point of :func:`segment_field` and :func:`segment_field_gradient`,
+    for callers that need both at once (one pass over the pairs). Inputs as there; a
+    single (3,) point gives B (3,) and G (3, 3).
+    """
+    pts, starts, ends, currents, single = _inputs(points, starts, ends, currents)
+    out_b = np.zeros((pts.shape[0], 3))
+    out_g = np.zeros((pts.shape[0] if with_gradient else 0, 3, 3))
+    _kernel(pts, starts, ends, currents, with_gradient, out_b, out_g)
+    grad = out_g if with_gradient else None
+    if single:
+        return out_b[0], (grad[0] if with_gradient else None)
+    return out_b, grad
+
+
+def segment_field(points, starts, ends, currents):
+    """Magnetic flux density of straight current filaments (closed-form Biot–Savart).
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3) or (3,)
+        Observation points, m.
+    starts, ends : array_like, shape (S, 3)
+        Start and end of each filament, m; current flows from start to end.
+    currents : float or array_like, shape (S,)
+        Current in each filament, A (a number applies to all).
+
+    Returns
+    -------
+    B : ndarray, shape (N, 3) or (3,)
+        Sum of the filaments' fields, T. A point within ``CORE_RELATIVE`` times a
+        filament's length of that filament gets nothing from it (see the module notes).
+
+    Raises
+    ------
+    MaglevError
+        On arrays of the wrong shape or holding NaN or infinity.
+    """
+    return field_and_gradient(points, starts, ends, currents, with_gradient=False)[0]
+
+
+def segment_field_gradient(points, starts, ends, currents):
+    """Analytic Jacobian of the filaments' field, ``G[n, i, j] = dB_i/dx_j`` at point n.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3) or (3,)
+        Observation points, m.
+    starts, ends : array_like, shape (S, 3)
+        Start and end of each filament, m.
+    currents : float or array_like, shape (S,)
+        Current in each filament, A.
+
+    Returns
+    -------
+    G : ndarray, shape (N, 3, 3) or (3, 3)
+        Field gradient, T/m. Away from the filaments it is traceless (div B = 0) and
+        symmetric (curl B = 0). Regularized like :func:`segment_field`.
+
+    Raises
+    ------
+    MaglevError
+        On arrays of the wrong shape or holding NaN or infinity.
+    """
+    return field_and_gradient(points, starts, ends, currents, with_gradient=True)[1]
