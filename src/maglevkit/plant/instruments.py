@@ -68,8 +68,8 @@ class Sensor(Params):
                                "1.4 mV/G, SS49E typical at 5 V (assumed)")
     output_min: float = param(0.8, "V", ("finite",), "output saturates below at (assumed)")
     output_max: float = param(4.2, "V", ("finite",), "output saturates above at (assumed)")
-    feedthrough: float = param(2.41e-3, "T/A", ("finite",),
-                               "coil field at the sensor per ampere (eq. 1 over 456 turns)")
+    feedthrough: float = param(2.409e-3, "T/A", ("finite",),
+                               "coil field at the sensor per ampere (SquareSolenoid.paper())")
     noise_std: float = param(1.0e-3, "V", ("non_negative",),
                              "rms noise at the sensor output (assumed)")
     ideal_gain: float = param(1000.0, "V/m", ("positive",),

@@ -52,13 +52,15 @@ MU0 = 4e-7 * math.pi  # permeability of free space, N/A^2 (sec. 2)
 class Coil(Params):
     """The solenoid as a circuit: ``L di/dt = v - R i``.
 
-    Defaults: R from 456 turns of AWG 24, about 31 m at 84.2 mOhm/m (``NOTES.md``);
-    L from Wheeler's multilayer formula for that winding (equivalent radius 9.5 mm,
-    length 19 mm, depth 6 mm). :meth:`from_solenoid` takes both from the magnetics.
+    Defaults are ``SquareSolenoid.paper()``'s values, rounded: R of 456 turns of AWG 24,
+    31.0 m at 84.2 mOhm/m at 20 C (``NOTES.md``), and its geometric self-inductance.
+    :meth:`from_solenoid` takes both from any winding of the magnetics.
     """
 
-    resistance: float = param(2.6, "ohm", ("positive",), "winding resistance at 20 C")
-    inductance: float = param(2.0e-3, "H", ("positive",), "self-inductance")
+    resistance: float = param(2.611, "ohm", ("positive",),
+                              "winding resistance at 20 C (SquareSolenoid.paper())")
+    inductance: float = param(2.031e-3, "H", ("positive",),
+                              "geometric self-inductance (SquareSolenoid.paper())")
 
     @classmethod
     def from_solenoid(cls, solenoid: Any) -> Coil:
