@@ -1,0 +1,421 @@
+"""The sampled-data engine: a discrete controller in closed loop with the continuous plant.
+
+At each sample ``t_j = j Ts`` of run k the engine, in one compiled loop:
+
+1. reads ``y_j = measure(sp, z, i, noise_kj) + spike_kj`` (sensor, A/D, calibration);
+2. computes ``u_j = kernel(p_k, s_k, y_j, r_kj)`` from the control start on (0 A before);
+3. applies the command of ``rig.delay_samples`` samples ago, ``q = actuate(ap, u_{j-d})``,
+   and holds it over ``[t_j, t_j+1)`` (zero-order hold); with a current source ``i = q``;
+4. integrates ``derivs`` with ``substeps`` classical RK4 steps of ``Ts / substeps``, with
+   the external force and the added mass of that interval, and after each step applies
+   the stops: ``z`` is clamped to ``[z_min, z_max]`` and a velocity into the stop is
+   zeroed. Resting on the support before lift-off is the normal initial state.
+
+A run whose state becomes non-finite or leaves the divergence bounds stops integrating;
+its channels then hold their last finite values. Outcomes and metrics are computed from
+the full-resolution samples; see ``docs/simulation.md`` for the definitions.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from maglevkit.errors import MaglevError
+from maglevkit.plant.kernels import actuate, derivs, measure
+from maglevkit.sim.metrics import Metrics, step_metrics
+from maglevkit.sim.scenario import Scenario, sample_index
+from maglevkit.sim.trajectory import CHANNELS, OUTCOMES, Trajectory
+from maglevkit.validate import in_range, integer, positive
+
+_Z, _Y, _V, _I, _U, _Q, _R, _XM, _VM = range(len(CHANNELS))
+
+#: Bytes of full-resolution samples per chunk of a batch (a batch runs in chunks of runs).
+CHUNK_BYTES = 64_000_000
+
+#: Threads that run chunks of a batch at once (the compiled loop releases the GIL).
+_WORKERS = os.cpu_count() or 1
+
+#: A command far beyond any real limit, A, used to read the actuator's output limits.
+_PROBE = 1e12
+
+
+@dataclass(frozen=True)
+class OutcomeRules:
+    """The thresholds that classify a run (definitions in ``docs/simulation.md``).
+
+    Parameters
+    ----------
+    window : float
+        Length of the final window over which ``fell`` and ``saturated`` are judged, s.
+    saturation_fraction : float
+        Fraction of the window's samples at which the amplifier output must sit at one of
+        its limits for the run to count as ``saturated``, in (0, 1].
+    max_speed : float
+        A speed beyond this, m/s, counts as divergence.
+    max_current : float
+        A coil current beyond this in magnitude, A, counts as divergence.
+    """
+
+    window: float = 1.0
+    saturation_fraction: float = 0.5
+    max_speed: float = 100.0
+    max_current: float = 1000.0
+
+    def __post_init__(self) -> None:
+        positive("window", self.window)
+        in_range("saturation_fraction", self.saturation_fraction, 1e-12, 1.0)
+        positive("max_speed", self.max_speed)
+        positive("max_current", self.max_current)
+
+
+@dataclass(frozen=True)
+class Save:
+    """Which samples a trajectory keeps.
+
+    Parameters
+    ----------
+    channels : tuple of str, optional
+        A subset of :data:`maglevkit.sim.trajectory.CHANNELS`; default: all the controller
+        provides (``xm``, ``vm`` only with a reference model).
+    every : int
+        Keep every ``every``-th sample (decimation), >= 1.
+    """
+
+    channels: tuple[str, ...] | None = None
+    every: int = 1
+
+    def __post_init__(self) -> None:
+        integer("every", self.every, minimum=1)
+        if self.channels is not None:
+            object.__setattr__(self, "channels", tuple(self.channels))
+            for name in self.channels:
+                if name not in CHANNELS:
+                    raise MaglevError(
+                        f"save channel must be one of {', '.join(CHANNELS)}; got {name!r}"
+                    )
+
+
+@njit
+def _hold(out, k, j):
+    """From sample j on, run k keeps the values recorded at sample j - 1 (or j if j == 0)."""
+    src = max(j - 1, 0)
+    for c in range(out.shape[0]):
+        v = out[c, k, src]
+        for jj in range(j, out.shape[2]):
+            out[c, k, jj] = v
+
+
+@njit
+def _finite_or(x, fallback):
+    return x if np.isfinite(x) else fallback
+
+
+@njit(nogil=True)
+def _loop(
+    control,
+    P,
+    S,
+    slots,
+    sp,
+    ap,
+    pp,
+    current_mode,
+    z_lo,
+    z_hi,
+    ts,
+    substeps,
+    k_start,
+    delay,
+    ref,
+    spike,
+    force,
+    mass,
+    noise,
+    max_speed,
+    max_current,
+    out,
+    stop,
+):
+    """The time loop of every run of a chunk; fills ``out`` (C, m, T) and ``stop`` (m,)."""
+    m = S.shape[0]
+    n_t = out.shape[2]
+    h = ts / substeps
+    buf = np.zeros(delay + 1)
+    for k in range(m):
+        p = P[0] if P.shape[0] == 1 else P[k]
+        s = S[k]
+        ref_k = ref[0] if ref.shape[0] == 1 else ref[k]
+        mass_k = mass[0] if mass.shape[0] == 1 else mass[k]
+        noise_k = noise[k] if noise.shape[0] == m else noise[0]
+        z = z_lo
+        v = 0.0
+        i = 0.0
+        buf[:] = 0.0
+        stop[k] = n_t
+        for j in range(n_t):
+            y = measure(sp, z, i, noise_k[j]) + spike[0, j]
+            r = ref_k[j]
+            u = control(p, s, y, r) if j >= k_start else 0.0
+            buf[j % (delay + 1)] = u
+            q = actuate(ap, buf[(j + 1) % (delay + 1)])
+            if current_mode:
+                i = q
+            prev = max(j - 1, 0)
+            out[_Z, k, j] = z
+            out[_V, k, j] = v
+            out[_R, k, j] = r
+            out[_Y, k, j] = _finite_or(y, out[_Y, k, prev])
+            out[_U, k, j] = _finite_or(u, out[_U, k, prev])
+            out[_Q, k, j] = _finite_or(q, out[_Q, k, prev])
+            out[_I, k, j] = _finite_or(i, out[_I, k, prev])
+            if slots.size == 2:
+                out[_XM, k, j] = _finite_or(s[slots[0]], out[_XM, k, prev])
+                out[_VM, k, j] = _finite_or(s[slots[1]], out[_VM, k, prev])
+            if not (np.isfinite(y) and np.isfinite(u) and np.isfinite(q) and np.isfinite(i)):
+                stop[k] = j
+                _hold(out, k, j + 1)
+                break
+            if j == n_t - 1:
+                break
+            f = force[0, j]
+            dm = mass_k[j]
+            for _ in range(substeps):
+                d1z, d1v, d1i = derivs(pp, z, v, i, q, f, dm)
+                d2z, d2v, d2i = derivs(
+                    pp, z + 0.5 * h * d1z, v + 0.5 * h * d1v, i + 0.5 * h * d1i, q, f, dm
+                )
+                d3z, d3v, d3i = derivs(
+                    pp, z + 0.5 * h * d2z, v + 0.5 * h * d2v, i + 0.5 * h * d2i, q, f, dm
+                )
+                d4z, d4v, d4i = derivs(pp, z + h * d3z, v + h * d3v, i + h * d3i, q, f, dm)
+                z += h / 6.0 * (d1z + 2.0 * d2z + 2.0 * d3z + d4z)
+                v += h / 6.0 * (d1v + 2.0 * d2v + 2.0 * d3v + d4v)
+                i += h / 6.0 * (d1i + 2.0 * d2i + 2.0 * d3i + d4i)
+                if z <= z_lo:
+                    z = z_lo
+                    v = max(v, 0.0)
+                elif z >= z_hi:
+                    z = z_hi
+                    v = min(v, 0.0)
+            if not (
+                np.isfinite(z)
+                and np.isfinite(v)
+                and np.isfinite(i)
+                and abs(v) <= max_speed
+                and abs(i) <= max_current
+            ):
+                stop[k] = j + 1
+                _hold(out, k, j + 1)
+                break
+
+
+def _classify(
+    z: np.ndarray,
+    q: np.ndarray,
+    stop: np.ndarray,
+    k_start: int,
+    window: int,
+    stops: tuple[float, float],
+    q_limits: tuple[float, float],
+    fraction: float,
+) -> np.ndarray:
+    """Outcome codes (indices into :data:`OUTCOMES`) of runs with full-resolution z, q (m, T)."""
+    n_t = z.shape[1]
+    z_lo, z_hi = stops
+    controlled = z[:, k_start:]
+    last = slice(max(k_start, n_t - window), n_t)
+    lifted = (controlled > z_lo).any(axis=1)
+    hit = (controlled >= z_hi).any(axis=1)
+    grounded = (z[:, last] <= z_lo).any(axis=1)
+    pinned = np.zeros(q[:, last].shape, dtype=bool)
+    for limit in q_limits:
+        if abs(limit) < _PROBE / 10:
+            pinned |= np.abs(q[:, last] - limit) <= 1e-9 * max(1.0, abs(limit))
+    saturated = pinned.mean(axis=1) >= fraction
+    code = np.full(z.shape[0], OUTCOMES.index("levitating"))
+    # Assigned from the weakest to the strongest, so the strongest wins.
+    code[saturated] = OUTCOMES.index("saturated")
+    code[~lifted | grounded] = OUTCOMES.index("fell")
+    code[hit] = OUTCOMES.index("hit_solenoid")
+    code[stop < n_t] = OUTCOMES.index("diverged")
+    return code
+
+
+def _batch_size(scenario: Scenario, controller: Any) -> int:
+    sizes = {"scenario": scenario.batch_size, "controller": controller.batch_size}
+    n = max(sizes.values())
+    for name, size in sizes.items():
+        if size not in (1, n):
+            raise MaglevError(f"the {name}'s batch size must be 1 or {n} to match; got {size} runs")
+    return n
+
+
+def _check_levels(scenario: Scenario, stops: tuple[float, float]) -> None:
+    lo, hi = stops
+    named = [("setpoint", np.asarray(scenario.setpoint))]
+    named += [(f"steps[{k}]", np.array(v)) for k, (_, v) in enumerate(scenario.steps)]
+    named += [(f"ramps[{k}]", np.array(v)) for k, (_, _, v) in enumerate(scenario.ramps)]
+    for name, values in named:
+        bad = values[(values < lo) | (values > hi)]
+        if bad.size:
+            raise MaglevError(
+                f"{name} must be a position within the stops [{lo:g}, {hi:g}] m; "
+                f"got {bad.flat[0]:g}"
+            )
+
+
+def _save_channels(save: Save | tuple | list | None, controller: Any) -> tuple[Save, tuple]:
+    if not isinstance(save, Save):
+        save = Save() if save is None else Save(channels=tuple(save))
+    has_model = len(controller.reference_slots) == 2
+    available = CHANNELS if has_model else tuple(c for c in CHANNELS if c not in ("xm", "vm"))
+    names = available if save.channels is None else save.channels
+    for name in names:
+        if name not in available:
+            raise MaglevError(
+                f"save channel {name!r} needs a controller with a reference model; "
+                f"{type(controller).__name__} has none"
+            )
+    return save, names
+
+
+def simulate(
+    rig: Any,
+    controller: Any,
+    scenario: Scenario,
+    *,
+    substeps: int = 4,
+    save: Save | tuple | list | None = None,
+    rules: OutcomeRules | None = None,
+) -> Trajectory:
+    """Run the sampled-data closed loop of ``controller`` on ``rig`` through ``scenario``.
+
+    Parameters
+    ----------
+    rig : maglevkit.plant.Rig
+        The plant, its instruments, the sampling time, the delay and the control start.
+    controller : maglevkit.control.base.Controller
+        Its parameters (1, n_p) or (n, n_p) fix or match the batch. It is not modified:
+        the engine starts a copy afresh with :meth:`~Controller.reset`, first reading the
+        noise-free measurement of the magnet resting on the support.
+    scenario : Scenario
+        The run or batch of runs; its batch size must be 1 or the batch size n.
+    substeps : int
+        RK4 steps per sample interval (>= 1); the step is ``Ts / substeps``.
+    save : Save or sequence of str, optional
+        Channels to keep and decimation; default: every channel, every sample.
+    rules : OutcomeRules, optional
+        Outcome thresholds; default :class:`OutcomeRules()`.
+
+    Returns
+    -------
+    Trajectory
+        n runs; ``time`` (T',), channels (n, T'), ``outcome`` (n,), ``metrics``.
+
+    Raises
+    ------
+    MaglevError
+        For a bad argument (the message names it). A failing run is an outcome, never an
+        exception.
+    """
+    substeps = integer("substeps", substeps, minimum=1)
+    rules = OutcomeRules() if rules is None else rules
+    save, names = _save_channels(save, controller)
+    ts = float(rig.sample_time)
+    control_start = float(rig.control_start)
+    if scenario.duration <= control_start:
+        raise MaglevError(
+            f"duration must exceed the rig's control start {control_start:g} s; "
+            f"got {scenario.duration:g} s"
+        )
+    stops = (float(rig.stops.z_min), float(rig.stops.z_max))
+    _check_levels(scenario, stops)
+    n = _batch_size(scenario, controller)
+
+    sp = np.ascontiguousarray(rig.sensor_params(), dtype=float)
+    ap = np.ascontiguousarray(rig.actuator_params(), dtype=float)
+    pp = np.ascontiguousarray(rig.plant_params(), dtype=float)
+    current_mode = rig.amplifier.mode == "current"
+    q_limits = (actuate(ap, -_PROBE), actuate(ap, _PROBE))
+    noise_std = float(rig.sensor.noise_std)
+    delay = integer("delay_samples", rig.delay_samples, minimum=0)
+    k_start = sample_index(control_start, ts)
+    n_t = sample_index(scenario.duration, ts) + 1
+    t = np.arange(n_t) * ts
+    window = max(1, int(round(rules.window / ts)))
+    kernel = type(controller).kernel
+    slots = np.array(controller.reference_slots, dtype=np.int64)
+
+    ctrl = controller.copy()
+    ctrl.reset(n, measure(sp, stops[0], 0.0, 0.0))
+    states = ctrl.state
+    params = ctrl.params
+    seeds = scenario.seeds(n)
+
+    chunk = max(1, min(CHUNK_BYTES // (len(CHANNELS) * 8 * n_t), -(-n // _WORKERS)))
+
+    def run_chunk(first: int) -> tuple:
+        rows = slice(first, min(first + chunk, n))
+        m = rows.stop - rows.start
+        sig = scenario.signals(ts, control_start, rows)
+        if noise_std > 0:
+            draws = [np.random.default_rng(int(s)).standard_normal(n_t) for s in seeds[rows]]
+            noise = noise_std * np.stack(draws)
+        else:
+            noise = np.zeros((1, n_t))
+        out = np.zeros((len(CHANNELS), m, n_t))
+        stop = np.empty(m, dtype=np.int64)
+        _loop(
+            kernel,
+            params if params.shape[0] == 1 else params[rows],
+            np.ascontiguousarray(states[rows]),
+            slots,
+            sp,
+            ap,
+            pp,
+            current_mode,
+            stops[0],
+            stops[1],
+            ts,
+            substeps,
+            k_start,
+            delay,
+            np.ascontiguousarray(sig.reference),
+            sig.spike,
+            sig.force,
+            np.ascontiguousarray(sig.added_mass),
+            noise,
+            rules.max_speed,
+            rules.max_current,
+            out,
+            stop,
+        )
+        z, q = out[_Z], out[_Q]
+        code = _classify(z, q, stop, k_start, window, stops, q_limits, rules.saturation_fraction)
+        metrics = step_metrics(t, z, out[_R], out[_I], start=control_start)
+        kept = {name: out[CHANNELS.index(name), :, :: save.every].copy() for name in names}
+        return code, t[np.minimum(stop, n_t - 1)], metrics, kept
+
+    firsts = range(0, n, chunk)
+    if len(firsts) == 1:
+        parts = [run_chunk(0)]
+    else:
+        with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
+            parts = list(pool.map(run_chunk, firsts))
+    codes, ends, metrics, kept = zip(*parts, strict=True)
+
+    return Trajectory(
+        t[:: save.every],
+        {name: np.concatenate([part[name] for part in kept]) for name in names},
+        np.array(OUTCOMES)[np.concatenate(codes)],
+        np.concatenate(ends),
+        Metrics.concatenate(list(metrics)),
+        ts,
+        control_start,
+    )
