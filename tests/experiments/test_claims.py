@@ -92,10 +92,19 @@ def test_disturbance_flips():
 
 
 def test_added_mass_flips():
-    assert C.added_mass(0.001 * MM, 0.2 * MM).verdict == C.REPRODUCED
-    assert C.added_mass(0.001 * MM, 0.001 * MM).verdict == C.PARTLY
-    assert C.added_mass(0.2 * MM, 0.001 * MM).verdict == C.NOT_REPRODUCED
-    assert C.added_mass(float("nan"), float("nan")).verdict == C.NOT_REPRODUCED
+    shifted = C.Load(True, -0.3 * MM, 0.3 * MM)
+    fell = C.Load(False, -1.5 * MM, 1.5 * MM)
+    follows = C.Load(True, 0.0, 0.001 * MM)
+
+    def claim(mpd, tdc):
+        return C.added_mass({"start": (mpd, tdc), "step": (mpd, tdc)})
+
+    assert claim(shifted, follows).verdict == C.REPRODUCED
+    assert len(claim(shifted, follows).checks) == 4
+    assert claim(fell, follows).verdict == C.PARTLY
+    assert claim(follows, follows).verdict == C.PARTLY
+    assert claim(follows, shifted).verdict == C.NOT_REPRODUCED
+    assert claim(follows, fell).verdict == C.NOT_REPRODUCED
 
 
 def test_force_claim_flips():

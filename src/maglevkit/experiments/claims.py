@@ -270,8 +270,9 @@ SETTLING_TOL = 0.25
 SETTLING_PARTIAL_TOL = 0.5
 #: How close (m) a simulated range edge must be to the paper's to reproduce it.
 EDGE_TOL = 0.15e-3
-#: The smallest steady-state error (m) that counts as "a steady-state error" (claim 5).
-SSE_FLOOR = 0.02e-3
+#: The smallest error (m) that counts as "a steady-state error" (claims 2 and 5); about
+#: five A/D steps of the default Hall sensor's position reading.
+SSE_FLOOR = 0.05e-3
 
 
 def check_settling(name: str, settling_time: float, paper: float = 0.16) -> Check:
@@ -440,8 +441,8 @@ class Recovery:
     levitating : bool
         The run's outcome is ``levitating``.
     deviation : float
-        The largest |z - z_ref| over the last ``window`` of the run, m (z_ref: the
-        reference the controller follows, or the set-point).
+        The largest |z - z_before| over the final window of the run, m, where z_before
+        is the position before the disturbance.
     iae : float
         Integral of |z - z_ref| from the disturbance to the end, m*s.
     """
@@ -460,8 +461,12 @@ REJECT_BAND = 0.1e-3
 
 
 def disturbance(tdc: Recovery, mpd: Recovery, band: float = REJECT_BAND) -> Claim:
-    """Claim 4: TDC rejects the disturbance and the modified PD does not."""
-    crit = f"levitating and final |z - z_ref| <= {band * 1e3:g} mm"
+    """Claim 4: TDC rejects the disturbance and the modified PD does not.
+
+    A run *rejects* it when it still levitates and, over the final window, stays within
+    ``band`` m of where it was before the disturbance.
+    """
+    crit = f"levitating and final |z - z_before| <= {band * 1e3:g} mm"
     checks = (
         Check("TDC after the disturbance", tdc.deviation * 1e3, "mm", crit, tdc.rejected(band)),
         Check(
@@ -482,41 +487,72 @@ def disturbance(tdc: Recovery, mpd: Recovery, band: float = REJECT_BAND) -> Clai
     )
 
 
-def added_mass(tdc_error: float, mpd_error: float, follow_band: float = SSE_FLOOR) -> Claim:
-    """Claim 5: with the added mass, modified PD has |e_ss| > band and TDC has |e_ss| <= band.
+@dataclass(frozen=True)
+class Load:
+    """What an added mass did to one controller's run (claim 5).
+
+    Attributes
+    ----------
+    levitating : bool
+        The loaded run still levitates at the end.
+    shift : float
+        How far the mass moved the steady position, m.
+    tracking_error : float
+        The loaded run's final |x_m - z| from the reference model, m.
+    """
+
+    levitating: bool
+    shift: float
+    tracking_error: float
+
+
+def added_mass(cases: dict[str, tuple[Load, Load]], band: float = SSE_FLOOR) -> Claim:
+    """Claim 5: the mass leaves the modified PD off its steady state; TDC follows its model.
 
     Parameters
     ----------
-    tdc_error : float
-        TDC's steady-state error from the reference model, m (NaN if it fell).
-    mpd_error : float
-        The modified PD's steady-state error from the set-point, m (NaN if it fell).
-    follow_band : float
+    cases : dict of str to (Load, Load)
+        Per case (e.g. ``"from the start"``, ``"step at 5 s"``): the (modified PD, TDC)
+        results.
+    band : float
         The error (m) that separates "follows" from "keeps a steady-state error".
+
+    Notes
+    -----
+    Per case, two checks: the modified PD's |shift| > ``band`` while it still levitates
+    (partial if it fell instead: it did not compensate, but lost levitation, which the
+    paper does not report); and TDC's |x_m - z| <= ``band`` while levitating.
     """
-    b = follow_band * 1e3
-    checks = (
-        Check(
-            "modified-PD |e_ss| with the mass",
-            abs(mpd_error) * 1e3,
-            "mm",
-            f"> {b:g} mm",
-            np.isfinite(mpd_error) and abs(mpd_error) > follow_band,
-        ),
-        Check(
-            "TDC |e_ss| from the reference model with the mass",
-            abs(tdc_error) * 1e3,
-            "mm",
-            f"<= {b:g} mm",
-            np.isfinite(tdc_error) and abs(tdc_error) <= follow_band,
-        ),
-    )
-    return Claim(
-        "added-mass",
-        STATEMENTS["added-mass"],
-        f"|e_ss| modified PD {_fmt(abs(mpd_error) * 1e3)} mm, TDC {_fmt(abs(tdc_error) * 1e3)} mm",
-        checks,
-    )
+    b = band * 1e3
+    checks = []
+    parts = []
+    for case, (mpd, tdc) in cases.items():
+        shifted = np.isfinite(mpd.shift) and abs(mpd.shift) > band
+        checks.append(
+            Check(
+                f"modified-PD |shift of steady state| ({case})",
+                abs(mpd.shift) * 1e3,
+                "mm",
+                f"> {b:g} mm while levitating (partly: lost levitation)",
+                shifted and mpd.levitating,
+                not mpd.levitating,
+            )
+        )
+        checks.append(
+            Check(
+                f"TDC |x_m - z| ({case})",
+                tdc.tracking_error * 1e3,
+                "mm",
+                f"<= {b:g} mm while levitating",
+                tdc.levitating and tdc.tracking_error <= band,
+            )
+        )
+        parts.append(
+            f"{case}: modified PD shift {_fmt(mpd.shift * 1e3)} mm"
+            f"{'' if mpd.levitating else ' (lost)'}, TDC |x_m - z| "
+            f"{_fmt(tdc.tracking_error * 1e3)} mm{'' if tdc.levitating else ' (lost)'}"
+        )
+    return Claim("added-mass", STATEMENTS["added-mass"], "; ".join(parts), tuple(checks))
 
 
 #: The relative difference between the two force laws above which they "differ".

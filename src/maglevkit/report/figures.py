@@ -135,3 +135,68 @@ def write_panels_csv(path: str | os.PathLike, panels: Sequence[Panel]) -> Path:
                 pts = zip(x, y, strict=True)
                 w.writerows((p.title, s.label, f"{a:.9g}", f"{b:.9g}") for a, b in pts)
     return target
+
+
+# --------------------------------------------------------------------------------------
+# Panels of the experiments' results (trajectories are maglevkit.sim.Trajectory objects)
+# --------------------------------------------------------------------------------------
+
+MM = 1e3  # m -> mm, for axis values
+
+
+def position_panel(title: str, runs: Sequence[tuple[str, object]], measured: bool = False) -> Panel:
+    """True position of each run, with its reference model (or reference) dashed.
+
+    Parameters
+    ----------
+    title : str
+    runs : sequence of (label, Trajectory)
+        Run 0 of each trajectory is drawn.
+    measured : bool
+        Also draw the measured position (dotted), e.g. to show a spike.
+    """
+    series = []
+    for label, traj in runs:
+        t = traj.time
+        series.append(Series(label, t, traj.z[0] * MM))
+        if measured:
+            series.append(Series(f"{label}: measured", t, traj.y[0] * MM, ":"))
+        ref = "xm" if "xm" in traj.channels else "r"
+        what = "reference model" if ref == "xm" else "set-point"
+        series.append(Series(f"{label}: {what}", t, getattr(traj, ref)[0] * MM, "--"))
+    return Panel(title, "time (s)", "position z (mm)", tuple(series))
+
+
+def current_panel(runs: Sequence[tuple[str, object]]) -> Panel:
+    """Coil current of run 0 of each trajectory."""
+    return Panel(
+        "coil current",
+        "time (s)",
+        "current (A)",
+        tuple(Series(label, traj.time, traj.i[0]) for label, traj in runs),
+    )
+
+
+def split_runs(traj, labels: Sequence[str]) -> list[tuple[str, object]]:
+    """A batch trajectory as ``(label, one-run trajectory)`` pairs."""
+    return [(label, traj[k]) for k, label in enumerate(labels)]
+
+
+def range_panel(title: str, rows: Sequence[tuple[str, object, object]]) -> Panel:
+    """Which set-points each row holds: filled circles held, crosses not held.
+
+    Parameters
+    ----------
+    title : str
+    rows : sequence of (name, setpoints (n,) m, held (n,) bool)
+    """
+    series = []
+    for y, (name, setpoints, held) in enumerate(rows):
+        sp = np.asarray(setpoints, float) * MM
+        ok = np.asarray(held, bool)
+        yy = np.full(sp.shape, float(y))
+        series.append(Series(f"{name}: held", sp[ok], yy[ok], "go"))
+        series.append(Series(f"{name}: not held", sp[~ok], yy[~ok], "rx"))
+    return Panel(
+        title, "set-point (mm)", "", tuple(series), tuple(r[0] for r in rows), legend=False
+    )

@@ -1,0 +1,638 @@
+"""The paper's section-4 experiments on the simulated rig, as functions that return data.
+
+Every experiment runs the default controllers of
+:func:`maglevkit.control.design.default_controllers` on a :class:`~maglevkit.plant.Rig`
+through :func:`maglevkit.sim.simulate`, one batch call per controller (the set-points or
+masses of a figure are the runs of one batch).
+
+=================  =====================================================================
+Fig. 10a / 10b     :func:`step_responses` of ``pd`` / ``mpd`` over set-points 1-2 mm
+Fig. 11            :func:`step_responses` of ``tdc``
+operating range    :func:`sweep`: set-points 0.6-2.6 mm in 0.1 mm steps, :class:`HoldRule`
+Fig. 12            :func:`disturbance_runs`: a 3 mm one-sample spike on the measured
+                   position at 5 s (the paper's reading), or a force impulse
+Fig. 13            :func:`added_mass_runs`: 2.2 g from the start, or as a step at 5 s
+=================  =====================================================================
+
+The choices the paper leaves open (durations, the set-point of Figs. 12-13, the hold
+band, the force impulse) are fields of :class:`Plan` with documented defaults; see
+``docs/reproduction.md``. Every time is in s and every position in m.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from maglevkit.experiments.claims import Load, OperatingRange, Recovery, operating_range
+from maglevkit.validate import in_range, positive
+
+#: The controllers of section 4, in report order.
+CONTROLLERS: tuple[str, ...] = ("pd", "mpd", "tdc")
+
+#: How the report names them.
+LABELS: dict[str, str] = {"pd": "PD", "mpd": "modified PD", "tdc": "TDC"}
+
+MM = 1e-3
+
+
+def load_rig(path: str | os.PathLike | None = None):
+    """The paper's rig, or one read from a TOML file.
+
+    Parameters
+    ----------
+    path : path-like, optional
+        A rig file (``maglev rig`` prints the default one). ``None``: ``Rig.paper()``.
+
+    Returns
+    -------
+    Rig
+
+    Raises
+    ------
+    MaglevError
+        For an unknown or missing key, or a bad value, in the file.
+    FileNotFoundError
+        When the file does not exist.
+    """
+    from maglevkit.plant import Rig
+
+    return Rig.paper() if path is None else Rig.from_toml(path)
+
+
+def controllers(rig) -> dict[str, Any]:
+    """The default, designed controllers of ``rig``, keyed by :data:`CONTROLLERS`."""
+    from maglevkit.control.design import default_controllers
+
+    return default_controllers(rig)
+
+
+# --------------------------------------------------------------------------------------
+# The plan: every open choice, with its default
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class HoldRule:
+    """When a set-point counts as *held* in the operating-range sweep.
+
+    A run holds its set-point when its outcome is ``levitating`` and, from ``settle`` s
+    after the set-point step to the end of the run, the true position stays within
+    ``band`` m of its final value (the mean over the last 0.2 s). This tests stability,
+    not accuracy: a steady-state offset from the set-point is reported separately, as
+    the paper does for the modified PD.
+
+    Parameters
+    ----------
+    settle : float
+        Time after the step before the band applies, s (> 0). The default, 2 s, is twice
+        the 2 % settling time of the reference model (wn = 4.5 rad/s, zeta = 0.89).
+    band : float
+        Half-width of the band, m (> 0); default 0.1 mm.
+    """
+
+    settle: float = 2.0
+    band: float = 0.1e-3
+
+    def __post_init__(self) -> None:
+        positive("settle", self.settle)
+        positive("band", self.band)
+
+    def describe(self) -> str:
+        """The rule in one sentence, with its numbers."""
+        return (
+            f"levitating, and within +/-{self.band * 1e3:g} mm of its final value from "
+            f"{self.settle:g} s after the set-point step to the end of the run"
+        )
+
+    def held(self, traj, step_time: float) -> np.ndarray:
+        """Which runs of ``traj`` hold their set-point, (n,) bool."""
+        after = traj.time >= step_time + self.settle - 1e-9
+        final = traj.metrics.final_value[:, None]
+        inside = np.all(np.abs(traj.z[:, after] - final) <= self.band, axis=1)
+        return (traj.outcome == "levitating") & inside
+
+
+def _grid(lo: float, hi: float, step: float) -> tuple[float, ...]:
+    n = int(round((hi - lo) / step)) + 1
+    return tuple(round(lo + k * step, 9) for k in range(n))
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The sizes and open choices of the reproduction.
+
+    Parameters
+    ----------
+    step_setpoints : tuple of float
+        Set-points of Figs. 10-11, m.
+    sweep_setpoints : tuple of float
+        Set-points of the operating-range sweep, m (<= 0.1 mm apart).
+    step_duration : float
+        Length of a step-response or sweep run, s.
+    event_duration : float
+        Length of a Fig. 12 or 13 run, s.
+    event_setpoint : float
+        Set-point of Figs. 12-13, m: the middle of the paper's TDC range.
+    event_time : float
+        When the disturbance or the mass step happens, s (paper: 5 s).
+    spike : float
+        The measured-position spike of Fig. 12, m (paper: 3 mm, one sample).
+    force_impulse : float
+        The alternative disturbance, N s: a downward knock on the magnet (negative).
+    added_mass : float
+        The load of Fig. 13, kg (paper: 2.2 g).
+    hold : HoldRule
+        The operating-range rule.
+    recovery_window : float
+        The final window over which a disturbed run must be back near its
+        pre-disturbance position, s.
+    """
+
+    step_setpoints: tuple[float, ...] = (1.0e-3, 1.25e-3, 1.5e-3, 1.75e-3, 2.0e-3)
+    sweep_setpoints: tuple[float, ...] = field(
+        default_factory=lambda: tuple(s * MM for s in _grid(0.6, 2.6, 0.1))
+    )
+    step_duration: float = 4.0
+    event_duration: float = 10.0
+    event_setpoint: float = 1.5e-3
+    event_time: float = 5.0
+    spike: float = 3.0e-3
+    force_impulse: float = -0.5e-3
+    added_mass: float = 2.2e-3
+    hold: HoldRule = field(default_factory=HoldRule)
+    recovery_window: float = 1.0
+
+    def __post_init__(self) -> None:
+        positive("step_duration", self.step_duration)
+        positive("event_duration", self.event_duration)
+        in_range("event_time", self.event_time, 0.0, self.event_duration, "s")
+        positive("recovery_window", self.recovery_window)
+        sweep = np.asarray(self.sweep_setpoints)
+        if sweep.size < 2 or np.any(np.diff(sweep) <= 0):
+            raise ValueError("sweep_setpoints must be >= 2 increasing set-points")
+
+    @classmethod
+    def quick(cls) -> Plan:
+        """A short plan for tests: fewer set-points, shorter runs, same structure."""
+        return cls(
+            step_setpoints=(1.0e-3, 2.0e-3),
+            sweep_setpoints=tuple(s * MM for s in _grid(0.6, 2.6, 0.4)),
+            step_duration=3.0,
+            event_duration=4.0,
+            event_time=2.5,
+            hold=HoldRule(settle=1.5),
+            recovery_window=0.5,
+        )
+
+    def to_rows(self) -> list[tuple[str, str]]:
+        """``(name, value with unit)`` for the report's parameter table."""
+        mm = ", ".join(f"{s * 1e3:g}" for s in self.step_setpoints)
+        sw = np.asarray(self.sweep_setpoints) * 1e3
+        return [
+            ("step-response set-points", f"{mm} mm"),
+            (
+                "sweep set-points",
+                f"{sw[0]:g} to {sw[-1]:g} mm, step {np.diff(sw).max():.2g} mm",
+            ),
+            ("step / sweep run length", f"{self.step_duration:g} s"),
+            ("Figs. 12-13 run length", f"{self.event_duration:g} s"),
+            ("Figs. 12-13 set-point", f"{self.event_setpoint * 1e3:g} mm"),
+            ("disturbance / mass-step time", f"{self.event_time:g} s"),
+            ("measurement spike (paper's Fig. 12)", f"{self.spike * 1e3:g} mm, one sample"),
+            ("force impulse (alternative)", f"{self.force_impulse * 1e3:g} mN s"),
+            ("added mass (Fig. 13)", f"{self.added_mass * 1e3:g} g"),
+            ("hold rule", self.hold.describe()),
+            ("recovery window", f"last {self.recovery_window:g} s of the run"),
+        ]
+
+
+# --------------------------------------------------------------------------------------
+# Running batches
+# --------------------------------------------------------------------------------------
+
+
+def run(rig, name: str, scenario, every: int = 1):
+    """One batch call: the default controller ``name`` of ``rig`` on ``scenario``.
+
+    Parameters
+    ----------
+    rig : Rig
+    name : str
+        One of :data:`CONTROLLERS`.
+    scenario : Scenario
+        Possibly a batch (array set-point, added mass or seed).
+    every : int
+        Keep every ``every``-th sample in the trajectory (the metrics and outcomes are
+        computed by the engine at full resolution either way).
+
+    Returns
+    -------
+    Trajectory
+    """
+    from maglevkit.sim import Save, simulate
+
+    return simulate(rig, controllers(rig)[name], scenario, save=Save(every=every))
+
+
+def step_time(rig) -> float:
+    """When the set-point step happens: the rig's control start, s."""
+    return float(rig.control_start)
+
+
+@dataclass(frozen=True)
+class StepResponses:
+    """Figs. 10-11: one controller's step responses.
+
+    Attributes
+    ----------
+    controller : str
+    setpoints : ndarray, shape (k,)
+        m.
+    traj : Trajectory
+        k runs.
+    held : ndarray of bool, shape (k,)
+        :class:`HoldRule` applied to each run.
+    settling_step_info : ndarray, shape (k,)
+        The 2 % settling time of each run computed by :func:`control.step_info` on the
+        same samples (z - z0 against t - t_step, final value = the metrics' final value),
+        s; a cross-check of :attr:`Trajectory.metrics.settling_time`.
+    """
+
+    controller: str
+    setpoints: np.ndarray
+    traj: Any
+    held: np.ndarray
+    settling_step_info: np.ndarray
+
+
+def step_info_settling(traj, start: float) -> np.ndarray:
+    """The 2 % settling time of each run by :func:`control.step_info`, s, (n,).
+
+    Uses the true position from ``start`` on, shifted to start at 0, with
+    ``yfinal`` = the final value of :class:`~maglevkit.sim.Metrics` minus the start value.
+    NaN for a run whose step size is zero.
+    """
+    import control
+
+    after = traj.time >= start - 1e-9
+    t = traj.time[after] - traj.time[after][0]
+    out = np.full(len(traj), np.nan)
+    for k in range(len(traj)):
+        z = traj.z[k, after]
+        final = traj.metrics.final_value[k] - z[0]
+        if final != 0:
+            info = control.step_info(z - z[0], T=t, yfinal=final, SettlingTimeThreshold=0.02)
+            out[k] = info["SettlingTime"]
+    return out
+
+
+def step_responses(rig, name: str, plan: Plan) -> StepResponses:
+    """Figs. 10a (``pd``), 10b (``mpd``), 11 (``tdc``): steps to each of ``plan.step_setpoints``."""
+    from maglevkit.sim import Scenario
+
+    sp = np.asarray(plan.step_setpoints)
+    traj = run(rig, name, Scenario(duration=plan.step_duration, setpoint=sp))
+    t0 = step_time(rig)
+    return StepResponses(name, sp, traj, plan.hold.held(traj, t0), step_info_settling(traj, t0))
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """The operating-range sweep of one controller.
+
+    Attributes
+    ----------
+    controller : str
+    setpoints : ndarray, shape (n,)
+        m.
+    outcome : ndarray of str, shape (n,)
+    held : ndarray of bool, shape (n,)
+    final_value : ndarray, shape (n,)
+        Mean position over the last 0.2 s, m.
+    range : OperatingRange
+    """
+
+    controller: str
+    setpoints: np.ndarray
+    outcome: np.ndarray
+    held: np.ndarray
+    final_value: np.ndarray
+    range: OperatingRange
+
+    @property
+    def steady_state_error(self) -> np.ndarray:
+        """Set-point minus final position, m, (n,)."""
+        return self.setpoints - self.final_value
+
+
+#: The design point the operating range is anchored at, m (the paper's z0 = 1 mm).
+ANCHOR = 1.0e-3
+
+
+def sweep(rig, name: str, plan: Plan) -> Sweep:
+    """The operating range of ``name``: one batch over ``plan.sweep_setpoints``."""
+    from maglevkit.sim import Scenario
+
+    sp = np.asarray(plan.sweep_setpoints)
+    traj = run(rig, name, Scenario(duration=plan.step_duration, setpoint=sp), every=10)
+    held = plan.hold.held(traj, step_time(rig))
+    return Sweep(
+        name,
+        sp,
+        traj.outcome.copy(),
+        held,
+        traj.metrics.final_value.copy(),
+        operating_range(sp, held, ANCHOR),
+    )
+
+
+@dataclass(frozen=True)
+class DisturbanceRun:
+    """Fig. 12: one controller after one disturbance.
+
+    Attributes
+    ----------
+    controller : str
+    kind : str
+        ``"spike"`` (the paper's reading) or ``"impulse"``.
+    traj : Trajectory
+        One run.
+    recovery : Recovery
+        How it came back (:func:`recovery`).
+    """
+
+    controller: str
+    kind: str
+    traj: Any
+    recovery: Recovery
+
+
+def window_mean(traj, channel: str, t0: float, t1: float) -> np.ndarray:
+    """Mean of a channel over ``t0 <= t < t1`` for each run, (n,)."""
+    sel = (traj.time >= t0 - 1e-9) & (traj.time < t1 - 1e-9)
+    return getattr(traj, channel)[:, sel].mean(axis=1)
+
+
+#: The window before an event whose mean position is the position to come back to, s.
+BEFORE_WINDOW = 0.5
+
+
+def recovery(traj, event_time: float, window: float) -> Recovery:
+    """How run 0 of ``traj`` came back to its position before ``event_time``.
+
+    The position to come back to is the mean true position over the
+    :data:`BEFORE_WINDOW` s before the event; ``deviation`` is the largest |z - that|
+    over the last ``window`` s of the run; ``iae`` the integral of |z - that| from the
+    event to the end, m s.
+    """
+    before = window_mean(traj, "z", event_time - BEFORE_WINDOW, event_time)[0]
+    z, t = traj.z[0], traj.time
+    end = t >= t[-1] - window - 1e-9
+    after = t >= event_time - 1e-9
+    return Recovery(
+        bool(traj.outcome[0] == "levitating"),
+        float(np.max(np.abs(z[end] - before))),
+        float(np.sum(np.abs(z[after] - before)) * (t[1] - t[0])),
+    )
+
+
+def disturbance_run(rig, name: str, plan: Plan, kind: str = "spike") -> DisturbanceRun:
+    """Fig. 12: the paper's one-sample spike on the measurement, or a force impulse.
+
+    Parameters
+    ----------
+    rig : Rig
+    name : str
+        One of :data:`CONTROLLERS`.
+    plan : Plan
+    kind : {"spike", "impulse"}
+        ``spike``: ``plan.spike`` m added to the measured position for one sample at
+        ``plan.event_time`` (the paper's reading). ``impulse``: ``plan.force_impulse``
+        N s on the magnet over one sample.
+    """
+    from maglevkit.sim import Scenario
+
+    events = {
+        "spike": {"spikes": ((plan.event_time, plan.spike),)},
+        "impulse": {"force_impulses": ((plan.event_time, plan.force_impulse),)},
+    }[kind]
+    sc = Scenario(duration=plan.event_duration, setpoint=plan.event_setpoint, **events)
+    traj = run(rig, name, sc)
+    return DisturbanceRun(name, kind, traj, recovery(traj, plan.event_time, plan.recovery_window))
+
+
+@dataclass(frozen=True)
+class LoadRun:
+    """Fig. 13: one controller carrying the added mass.
+
+    Attributes
+    ----------
+    controller : str
+    kind : str
+        ``"start"`` (carried from the start) or ``"step"`` (added at the event time).
+    traj : Trajectory
+        ``start``: two runs, without and with the mass. ``step``: one run.
+    load : Load
+        ``levitating``: the loaded run's outcome; ``shift``: how far the mass moved the
+        steady position, m (loaded final position minus the unloaded one: the other run
+        for ``start``, the window before the step for ``step``); ``tracking_error``: the
+        loaded run's mean |x_m - z| (|r - z| without a reference model) over the plan's
+        recovery window, m.
+    """
+
+    controller: str
+    kind: str
+    traj: Any
+    load: Load
+
+
+def load_run(rig, name: str, plan: Plan, kind: str = "start") -> LoadRun:
+    """Fig. 13: ``plan.added_mass`` from the start (``start``) or from the event time (``step``)."""
+    from maglevkit.sim import Scenario
+
+    common = {"duration": plan.event_duration, "setpoint": plan.event_setpoint}
+    if kind == "start":
+        sc = Scenario(added_mass=np.array([0.0, plan.added_mass]), **common)
+    else:
+        sc = Scenario(mass_steps=((plan.event_time, plan.added_mass),), **common)
+    traj = run(rig, name, sc)
+    t1 = traj.time[-1] + 1e-6
+    t0 = t1 - plan.recovery_window
+    z_end = window_mean(traj, "z", t0, t1)
+    if kind == "start":
+        unloaded = z_end[0]
+    else:
+        unloaded = window_mean(traj, "z", plan.event_time - BEFORE_WINDOW, plan.event_time)[0]
+    ref = "xm" if "xm" in traj.channels else "r"
+    err = window_mean(traj, ref, t0, t1) - z_end
+    load = Load(
+        bool(traj.outcome[-1] == "levitating"), float(z_end[-1] - unloaded), float(abs(err[-1]))
+    )
+    return LoadRun(name, kind, traj, load)
+
+
+# --------------------------------------------------------------------------------------
+# Everything, and the claims
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """Every section-4 experiment, the claims and the sensitivity study.
+
+    Attributes
+    ----------
+    rig : Rig
+        The rig the experiments ran on.
+    plan : Plan
+    steps : dict of str to StepResponses
+        Figs. 10a, 10b, 11 per controller.
+    sweeps : dict of str to Sweep
+        The operating range per controller.
+    disturbances : dict of (str, str) to DisturbanceRun
+        Fig. 12 per (controller, kind), kind ``spike`` or ``impulse``.
+    loads : dict of (str, str) to LoadRun
+        Fig. 13 per (controller, kind), kind ``start`` or ``step``.
+    force : Any
+        Fig. 5's data (theoretical and experimental force against the gap), from
+        :mod:`maglevkit.experiments.section2`.
+    sensitivity : list of sensitivity.Row
+    claims : tuple of Claim
+        In :data:`~maglevkit.experiments.claims.CLAIM_IDS` order.
+    """
+
+    rig: Any
+    plan: Plan
+    steps: dict[str, StepResponses]
+    sweeps: dict[str, Sweep]
+    disturbances: dict[tuple[str, str], DisturbanceRun]
+    loads: dict[tuple[str, str], LoadRun]
+    force: Any
+    sensitivity: list
+    claims: tuple
+
+    def ranges_mm(self) -> dict[str, dict]:
+        """The operating range per controller, in mm (claims.json's ``operating_range``)."""
+        return {name: s.range.to_dict() for name, s in self.sweeps.items()}
+
+
+#: The event controllers of Figs. 12-13 (the paper compares TDC with the modified PD).
+EVENT_CONTROLLERS: tuple[str, ...] = ("tdc", "mpd")
+
+
+def range_claims(sweeps: dict[str, Sweep]) -> tuple:
+    """Claims 1b-3 (``pd-range``, ``mpd-range``, ``tdc-range``) judged on the sweeps.
+
+    ``mpd-range``'s growth of the steady-state error is read from the modified PD's
+    sweep over the held set-points from the design point (:data:`ANCHOR`) up, the range
+    of the paper's Fig. 10b.
+    """
+    from maglevkit.experiments import claims as c
+
+    mpd = sweeps["mpd"]
+    up = mpd.held & (mpd.setpoints >= ANCHOR - 1e-12)
+    return (
+        c.pd_range(sweeps["pd"].range),
+        c.mpd_range(mpd.range, mpd.setpoints[up], mpd.steady_state_error[up]),
+        c.tdc_range(sweeps["tdc"].range),
+    )
+
+
+def paper_claims(
+    steps: dict[str, StepResponses],
+    sweeps: dict[str, Sweep],
+    disturbances: dict[tuple[str, str], DisturbanceRun],
+    loads: dict[tuple[str, str], LoadRun],
+    force_theory: np.ndarray,
+    force_experiment: np.ndarray,
+    plan: Plan,
+) -> tuple:
+    """The seven claims, judged on the experiments' data by :mod:`~maglevkit.experiments.claims`.
+
+    ``pd-settling`` uses PD's step to the design point (:data:`ANCHOR`, or the step
+    set-point nearest it); the range claims :func:`range_claims`; ``disturbance`` the
+    paper's spike; ``added-mass`` both load cases.
+    """
+    from maglevkit.experiments import claims as c
+
+    pd = steps["pd"]
+    k = int(np.argmin(np.abs(pd.setpoints - ANCHOR)))
+    ts = float(pd.traj.metrics.settling_time[k]) if pd.held[k] else float("nan")
+    cases = {
+        "from the start": (loads["mpd", "start"].load, loads["tdc", "start"].load),
+        f"step at {plan.event_time:g} s": (loads["mpd", "step"].load, loads["tdc", "step"].load),
+    }
+    return (
+        c.pd_settling(ts, float(pd.setpoints[k])),
+        *range_claims(sweeps),
+        c.disturbance(disturbances["tdc", "spike"].recovery, disturbances["mpd", "spike"].recovery),
+        c.added_mass(cases),
+        c.force_theory_vs_exp(force_theory, force_experiment),
+    )
+
+
+def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction:
+    """Run every experiment of section 4, Fig. 5's comparison and the sensitivity study.
+
+    Parameters
+    ----------
+    rig : Rig, optional
+        Default ``Rig.paper()``.
+    plan : Plan, optional
+        Default ``Plan()``; ``Plan.quick()`` for a short run.
+    progress : Progress, optional
+        Stepped after each experiment; :func:`steps_total` gives the count.
+
+    Returns
+    -------
+    Reproduction
+    """
+    from maglevkit.experiments import section2, sensitivity
+
+    rig = load_rig() if rig is None else rig
+    plan = Plan() if plan is None else plan
+
+    def done(label: str) -> None:
+        if progress is not None:
+            progress.step(label)
+
+    steps = {}
+    for name in CONTROLLERS:
+        steps[name] = step_responses(rig, name, plan)
+        done(f"step responses: {LABELS[name]}")
+    sweeps = {}
+    for name in CONTROLLERS:
+        sweeps[name] = sweep(rig, name, plan)
+        done(f"operating range: {LABELS[name]} {sweeps[name].range.describe()}")
+    disturbances = {}
+    loads = {}
+    for name in EVENT_CONTROLLERS:
+        for kind in ("spike", "impulse"):
+            disturbances[name, kind] = disturbance_run(rig, name, plan, kind)
+        for kind in ("start", "step"):
+            loads[name, kind] = load_run(rig, name, plan, kind)
+        done(f"disturbance and added mass: {LABELS[name]}")
+    force = section2.fig5()
+    done("Fig. 5 force comparison")
+    study = sensitivity.study(rig, plan, progress=progress)
+    judged = paper_claims(steps, sweeps, disturbances, loads, force.theory, force.experiment, plan)
+    base = "judged on the base rig only"
+    judged = tuple(
+        replace(
+            claim,
+            assumptions=f"sensitivity ladder: {sensitivity.assumptions(study, claim.id)}"
+            if claim.id in study[0].claims
+            else base,
+        )
+        for claim in judged
+    )
+    return Reproduction(rig, plan, steps, sweeps, disturbances, loads, force, study, judged)
+
+
+def steps_total(n_variants: int) -> int:
+    """How many progress steps :func:`reproduce` takes with ``n_variants`` sensitivity rungs."""
+    return 2 * len(CONTROLLERS) + len(EVENT_CONTROLLERS) + 1 + n_variants

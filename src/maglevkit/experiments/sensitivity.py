@@ -1,0 +1,155 @@
+"""Which modelling assumptions make the range claims hold: the sweep under rig variants.
+
+Claim 1 (PD holds at about 1.2 mm and fails above about 1.4 mm) depends on effects the
+paper does not model (``paper/NOTES.md``, "A warning about claim 1"): the Hall sensor's
+non-linearity and range, noise, quantization, actuator saturation and delay. This module
+reruns the operating-range sweep of :func:`maglevkit.experiments.paper.sweep` for each
+controller on a ladder of rigs, from ideal instruments to the paper's rig and beyond, and
+judges the range claims on each.
+
+Each variant is a set of changes to the base rig by dotted parameter path
+(:meth:`maglevkit.plant.Rig.with_`); the controllers are redesigned for each variant by
+:func:`~maglevkit.control.design.default_controllers` (the gains depend only on the force
+law and the mass, so they are the same on every rung).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from maglevkit.experiments import claims
+from maglevkit.experiments.paper import CONTROLLERS, Plan, Sweep, range_claims, sweep
+
+_IDEAL_SENSOR = {"sensor.kind": "ideal", "sensor.noise_std": 0.0, "adc.quantize": False}
+_QUIET_HALL = {"sensor.noise_std": 0.0, "adc.quantize": False}
+_IDEAL_ACTUATOR = {
+    "dac.quantize": False,
+    "amplifier.mode": "current",
+    "amplifier.current_gain": 1.0,
+    "amplifier.saturate": False,
+}
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One rung of the ladder.
+
+    Attributes
+    ----------
+    name : str
+        Short id, e.g. ``"hall"``.
+    description : str
+        The assumptions, in words.
+    changes : dict of str to value
+        Dotted parameter paths of the rig and their values.
+    """
+
+    name: str
+    description: str
+    changes: dict[str, Any]
+
+
+#: The ladder, from ideal instruments to the base rig with a computation delay. Every
+#: rung changes the base rig, so a user's rig file (``--rig``) gets the same ladder.
+VARIANTS: tuple[Variant, ...] = (
+    Variant(
+        "ideal",
+        "ideal sensor (y = z), no noise, no quantization, ideal current source without limits",
+        {**_IDEAL_SENSOR, **_IDEAL_ACTUATOR},
+    ),
+    Variant(
+        "hall",
+        "Hall sensor (non-linear, calibrated over 1-2 mm, saturating), no noise, "
+        "no quantization; ideal current source",
+        {**_QUIET_HALL, **_IDEAL_ACTUATOR},
+    ),
+    Variant(
+        "hall+quant",
+        "Hall sensor with 12-bit A/D and D/A, no noise; ideal current source",
+        {"sensor.noise_std": 0.0, **_IDEAL_ACTUATOR, "dac.quantize": True},
+    ),
+    Variant(
+        "hall+noise",
+        "Hall sensor with noise, no quantization; ideal current source",
+        {"adc.quantize": False, **_IDEAL_ACTUATOR},
+    ),
+    Variant(
+        "hall+noise+quant",
+        "Hall sensor with noise and 12-bit A/D and D/A; ideal current source",
+        {**_IDEAL_ACTUATOR, "dac.quantize": True},
+    ),
+    Variant(
+        "ideal-sensor+amp",
+        "ideal sensor, no noise or A/D quantization; the paper rig's voltage amplifier "
+        "(coil L/R, output limits) and 12-bit D/A",
+        dict(_IDEAL_SENSOR),
+    ),
+    Variant("base", "the rig the report runs on (default: Rig.paper(), everything on)", {}),
+    Variant(
+        "base+delay",
+        "the base rig plus one sample of computation delay",
+        {"delay_samples": 1},
+    ),
+)
+
+
+@dataclass(frozen=True)
+class Row:
+    """The sweeps of one variant.
+
+    Attributes
+    ----------
+    variant : Variant
+    sweeps : dict of str to Sweep
+        Per controller.
+    claims : dict of str to Claim
+        The range claims (``pd-range``, ``mpd-range``, ``tdc-range``) judged on this
+        variant by :func:`~maglevkit.experiments.paper.range_claims`.
+    """
+
+    variant: Variant
+    sweeps: dict[str, Sweep]
+    claims: dict[str, claims.Claim]
+
+
+def variant_rig(rig, variant: Variant):
+    """``rig`` with the variant's changes applied."""
+    return rig.with_(**variant.changes) if variant.changes else rig
+
+
+def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=None) -> list[Row]:
+    """Sweep every controller on every variant of ``rig``.
+
+    Parameters
+    ----------
+    rig : Rig
+        The base rig (the paper's, or a user's).
+    plan : Plan
+        Its sweep set-points, run length and hold rule are used.
+    variants : tuple of Variant
+    progress : Progress, optional
+        Stepped once per variant.
+
+    Returns
+    -------
+    list of Row
+        One per variant, in order.
+    """
+    rows = []
+    for v in variants:
+        r = variant_rig(rig, v)
+        sweeps = {name: sweep(r, name, plan) for name in CONTROLLERS}
+        rows.append(Row(v, sweeps, {c.id: c for c in range_claims(sweeps)}))
+        if progress is not None:
+            progress.step(f"sensitivity: {v.name}")
+    return rows
+
+
+def assumptions(rows: list[Row], claim_id: str) -> str:
+    """Under which rungs a range claim is reproduced, partly or not: one sentence."""
+    by: dict[str, list[str]] = {}
+    for row in rows:
+        by.setdefault(row.claims[claim_id].verdict, []).append(row.variant.name)
+    order = (claims.REPRODUCED, claims.PARTLY, claims.NOT_REPRODUCED)
+    return "; ".join(f"{v} with {', '.join(by[v])}" for v in order if v in by)
