@@ -36,6 +36,8 @@ def group(cls: type, doc: str) -> Any:
 
 def _apply(name: str, rule: Rule, value: Any) -> Any:
     kind = rule[0]
+    if kind not in ("choice", "flag") and isinstance(value, (str, bytes)):
+        raise MaglevError(f"{name} must be a number; got {value!r}")
     if kind == "positive":
         return validate.positive(name, value)
     if kind == "non_negative":
