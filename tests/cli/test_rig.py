@@ -1,9 +1,9 @@
 """`maglev rig` prints the default rig as TOML that loads back."""
 
-import tomllib
 
 from maglevkit.cli import main
 from maglevkit.plant import Rig
+from maglevkit.plant.rig import tomllib  # tomli on Python 3.10
 
 
 def test_prints_the_default_rig(capsys):

@@ -1,7 +1,6 @@
 """The rig tree: presets, with_, TOML round trip, and errors that name the parameter."""
 
 import math
-import tomllib
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -10,6 +9,7 @@ from hypothesis import strategies as st
 from maglevkit.errors import MaglevError
 from maglevkit.plant import Rig
 from maglevkit.plant.params import leaves
+from maglevkit.plant.rig import tomllib  # tomli on Python 3.10
 
 LEAVES = dict(leaves(Rig))
 paper = Rig.paper()
@@ -71,7 +71,8 @@ FREE = [p for p, f in LEAVES.items() if f.metadata["rule"][0] in ("positive", "f
         and "_min" not in p and "_max" not in p and p != "force.linear_z0"]
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.data())
 def test_toml_round_trip_is_exact(tmp_path, data):
     changes = {p: data.draw(_values(p, LEAVES[p]), label=p)
