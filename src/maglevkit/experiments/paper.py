@@ -238,6 +238,36 @@ def run(rig, name: str, scenario, every: int = 1):
     return simulate(rig, controllers(rig)[name], scenario, save=Save(every=every))
 
 
+def single_run(
+    rig,
+    name: str,
+    setpoint: float,
+    duration: float,
+    *,
+    spikes=(),
+    force_impulses=(),
+    mass_steps=(),
+    seed: int = 0,
+):
+    """One run of controller ``name``: a step to ``setpoint`` m at the control start.
+
+    ``spikes`` ((time s, m), ...), ``force_impulses`` ((time s, N s), ...) and
+    ``mass_steps`` ((time s, kg), ...) as in :class:`maglevkit.sim.Scenario`; ``seed``
+    seeds the sensor noise. Returns a one-run Trajectory.
+    """
+    from maglevkit.sim import Scenario
+
+    sc = Scenario(
+        duration=duration,
+        setpoint=setpoint,
+        spikes=tuple(spikes),
+        force_impulses=tuple(force_impulses),
+        mass_steps=tuple(mass_steps),
+        seed=seed,
+    )
+    return run(rig, name, sc)
+
+
 def step_time(rig) -> float:
     """When the set-point step happens: the rig's control start, s."""
     return float(rig.control_start)

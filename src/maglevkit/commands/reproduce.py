@@ -1,0 +1,480 @@
+"""``maglev reproduce``: every experiment of the paper, the claims, and the report.
+
+Runs :func:`maglevkit.experiments.paper.reproduce` (section 4, Fig. 5's comparison and
+the sensitivity study) and section 2's figures, then writes into DIR::
+
+    report.html  report.md  claims.json
+    figures/<name>.png  figures/<name>.csv     (section 4 and the sensitivity study)
+    forces/...                                 (section 2's figures, PNG + CSV)
+
+All the computing happens before the first file is written, and every file is written
+whole or not at all (:mod:`maglevkit.atomic`), so a run that fails part-way leaves the
+earlier results as they were. Progress goes to stderr; the claims table to stdout at
+the end, or, with ``--json``, ``claims.json`` to stdout instead. No physics lives here:
+this module arranges the experiments' numbers into files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from maglevkit import __version__
+from maglevkit.atomic import write_text
+from maglevkit.report.html import Document, FigureRef, Section, Table
+
+#: The version tag of claims.json's layout.
+SCHEMA = "maglevkit.claims/1"
+
+
+def add_parser(subparsers) -> None:
+    """Register ``maglev reproduce``."""
+    p = subparsers.add_parser(
+        "reproduce",
+        help="run the paper's experiments and write the claims report",
+        description="Run every experiment of the paper on the simulated rig, judge each "
+        "claim, and write report.html, report.md, claims.json and the figures (PNG + CSV).",
+    )
+    p.add_argument(
+        "--out",
+        default="maglev-results",
+        metavar="DIR",
+        help="output directory (default maglev-results)",
+    )
+    p.add_argument("--quick", action="store_true", help="a short run (fewer, shorter runs)")
+    p.add_argument("--json", action="store_true", help="print claims.json to stdout")
+    p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute everything, then write the files, then print the claims."""
+    from maglevkit.experiments import paper, sensitivity
+    from maglevkit.progress import Progress
+
+    rig = paper.load_rig(args.rig)
+    plan = paper.Plan.quick() if args.quick else paper.Plan()
+    progress = Progress(paper.steps_total(len(sensitivity.VARIANTS)) + 1)
+    t0 = time.perf_counter()
+    repro = paper.reproduce(rig, plan, progress)
+    forces = section2_figures(Path(args.out) / "forces")
+    progress.step("section 2 figures")
+    elapsed = time.perf_counter() - t0
+
+    out = Path(args.out)
+    figures = write_figures(repro, out / "figures", out)
+    doc = build_document(repro, figures, forces, elapsed, args)
+    data = claims_json(repro, elapsed, args)
+    write_text(out / "claims.json", json.dumps(data, indent=2) + "\n")
+    from maglevkit.report.html import write_html
+    from maglevkit.report.markdown import table_markdown, write_markdown
+
+    write_html(out / "report.html", doc)
+    write_markdown(out / "report.md", doc)
+    table = table_markdown(claims_table(repro.claims))
+    if args.json:
+        print(json.dumps(data, indent=2))
+        print(table, file=sys.stderr)
+    else:
+        print(table)
+        print(
+            f"\nwrote {out / 'report.html'}, {out / 'report.md'}, {out / 'claims.json'} "
+            f"({elapsed:.1f} s)"
+        )
+    return 0
+
+
+# --------------------------------------------------------------------------------------
+# Tables
+# --------------------------------------------------------------------------------------
+
+
+def claims_table(claims) -> Table:
+    """One row per claim: id, the paper's statement, the simulated figure, tolerance, verdict."""
+    return Table(
+        ("claim", "paper", "simulated", "tolerance", "verdict"),
+        tuple((c.id, c.statement, c.simulated, c.tolerance, c.verdict) for c in claims),
+    )
+
+
+def checks_table(claims) -> Table:
+    """One row per check of every claim: the number next to its criterion."""
+    rows = []
+    for c in claims:
+        for k in c.checks:
+            value = "n/a" if not np.isfinite(k.value) else f"{k.value:.4g}"
+            rows.append((c.id, k.name, f"{value} {k.unit}".strip(), k.criterion, k.status))
+    return Table(
+        ("claim", "check", "simulated", "criterion", "status"),
+        tuple(rows),
+        "Each verdict: every check passes -> reproduced; none passes even partly "
+        "-> not reproduced; otherwise partly.",
+    )
+
+
+def _num(x: float, fmt: str = ".3g") -> str:
+    return "n/a" if not np.isfinite(x) else format(x, fmt)
+
+
+def metrics_rows(figure: str, controller: str, labels, traj, step_info=None) -> list[tuple]:
+    """Rows of :func:`metrics_table` for each run of ``traj``."""
+    m = traj.metrics
+    rows = []
+    for k, label in enumerate(labels):
+        si = "" if step_info is None else _num(step_info[k])
+        rows.append(
+            (
+                figure,
+                controller,
+                label,
+                str(traj.outcome[k]),
+                _num(m.settling_time[k]),
+                si,
+                _num(m.overshoot[k], ".1f"),
+                _num(m.steady_state_error[k] * 1e3),
+                _num(m.iae[k] * 1e3),
+                _num(m.peak_current[k]),
+            )
+        )
+    return rows
+
+
+METRIC_HEADER = (
+    "figure",
+    "controller",
+    "run",
+    "outcome",
+    "settling (s)",
+    "step_info (s)",
+    "overshoot (%)",
+    "e_ss (mm)",
+    "IAE (mm s)",
+    "peak i (A)",
+)
+
+
+def metrics_table(rows: list[tuple], caption: str = "") -> Table:
+    """Step-response metrics (2 % settling from the step, overshoot, e_ss = r - z, IAE, peak i)."""
+    return Table(METRIC_HEADER, tuple(rows), caption)
+
+
+# --------------------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------------------
+
+
+def _mm(x: float) -> str:
+    return f"{x * 1e3:g} mm"
+
+
+def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]:
+    """Write every section-4 figure (PNG + CSV) into ``folder``; refs relative to ``root``.
+
+    Returns
+    -------
+    dict of str to list of FigureRef
+        Keyed ``steps``, ``range``, ``disturbance``, ``mass``, ``sensitivity``.
+    """
+    from maglevkit.experiments.paper import LABELS
+    from maglevkit.report import figures as F
+
+    def put(name: str, panels, title: str, caption: str) -> FigureRef:
+        png, csv = F.write_figure(folder / f"{name}.png", panels, title)
+        return FigureRef(
+            png.relative_to(root).as_posix(), caption, csv.relative_to(root).as_posix()
+        )
+
+    refs: dict[str, list[FigureRef]] = {
+        k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity")
+    }
+    numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11"}
+    for name, s in repro.steps.items():
+        runs = F.split_runs(s.traj, [_mm(x) for x in s.setpoints])
+        title = f"{numbers[name]}: {LABELS[name]} step responses"
+        refs["steps"].append(
+            put(
+                f"steps-{name}",
+                [F.position_panel(title, runs), F.current_panel(runs)],
+                "",
+                f"{title} (true position; dashed: what the controller follows)",
+            )
+        )
+    rows = [(LABELS[n], s.setpoints, s.held) for n, s in repro.sweeps.items()]
+    refs["range"].append(
+        put(
+            "operating-range",
+            [F.range_panel("operating range", rows)],
+            "",
+            "Set-points held (circles) and not held (crosses) per controller",
+        )
+    )
+    kinds = {
+        "spike": "3 mm one-sample spike on the measurement (paper's reading)",
+        "impulse": "force impulse (alternative reading)",
+    }
+    for kind, what in kinds.items():
+        runs = [(LABELS[c], d.traj) for (c, k), d in repro.disturbances.items() if k == kind]
+        title = f"Fig. 12: {what}"
+        refs["disturbance"].append(
+            put(
+                f"disturbance-{kind}",
+                [F.position_panel(title, runs, measured=kind == "spike"), F.current_panel(runs)],
+                "",
+                title,
+            )
+        )
+    cases = {"start": "added mass from the start", "step": "added mass as a step"}
+    for kind, what in cases.items():
+        runs = [
+            (LABELS[c], r.traj[len(r.traj) - 1]) for (c, k), r in repro.loads.items() if k == kind
+        ]
+        title = f"Fig. 13: {what} ({repro.plan.added_mass * 1e3:g} g)"
+        refs["mass"].append(
+            put(f"mass-{kind}", [F.position_panel(title, runs), F.current_panel(runs)], "", title)
+        )
+    panels = [
+        F.range_panel(
+            f"{LABELS[name]} under each assumption",
+            [
+                (row.variant.name, row.sweeps[name].setpoints, row.sweeps[name].held)
+                for row in repro.sensitivity
+            ],
+        )
+        for name in repro.sweeps
+    ]
+    refs["sensitivity"].append(
+        put("sensitivity", panels, "", "Operating range under each rung of the assumption ladder")
+    )
+    return refs
+
+
+def section2_figures(folder: Path) -> list[FigureRef]:
+    """Section 2's figures (Figs. 2-5), written by :mod:`maglevkit.report.section2_plots`.
+
+    Returns refs relative to ``folder``'s parent (the report's directory).
+    """
+    from maglevkit.report import section2_plots
+
+    written = section2_plots.write_all(folder)
+    root = folder.parent
+    return [
+        FigureRef(
+            Path(png).relative_to(root).as_posix(),
+            caption,
+            Path(png).with_suffix(".csv").relative_to(root).as_posix(),
+        )
+        for png, caption in written
+    ]
+
+
+# --------------------------------------------------------------------------------------
+# The document and claims.json
+# --------------------------------------------------------------------------------------
+
+
+def rig_table(rig, caption: str = "") -> Table:
+    """Every rig parameter: dotted path, value, unit, meaning."""
+    from maglevkit.plant.params import leaves
+
+    values = rig.to_dict()
+    rows = []
+    for path, f in leaves(type(rig)):
+        v = values
+        for part in path.split("."):
+            v = v[part]
+        rows.append(
+            (
+                path,
+                f"{v:g}" if isinstance(v, float) else str(v),
+                f.metadata["unit"],
+                f.metadata["doc"],
+            )
+        )
+    return Table(("parameter", "value", "unit", "meaning"), tuple(rows), caption)
+
+
+def range_table(repro) -> Table:
+    """The operating range per controller, and the set-points held."""
+    from maglevkit.experiments.paper import LABELS
+
+    rows = []
+    for name, s in repro.sweeps.items():
+        held = ", ".join(f"{x * 1e3:g}" for x in s.setpoints[s.held]) or "none"
+        failed = (
+            ", ".join(
+                f"{x * 1e3:g} ({o})"
+                for x, o, h in zip(s.setpoints, s.outcome, s.held, strict=True)
+                if not h
+            )
+            or "none"
+        )
+        rows.append((LABELS[name], s.range.describe(), held, failed))
+    return Table(
+        ("controller", "operating range", "held (mm)", "not held (mm, outcome)"), tuple(rows)
+    )
+
+
+def sensitivity_table(rows) -> Table:
+    """One row per rung: assumptions, each controller's range, the range claims' verdicts."""
+    from maglevkit.experiments.paper import CONTROLLERS, LABELS
+
+    ids = ("pd-range", "mpd-range", "tdc-range")
+    header = ("variant", "assumptions", *(f"{LABELS[c]} range" for c in CONTROLLERS), *ids)
+    body = tuple(
+        (
+            r.variant.name,
+            r.variant.description,
+            *(r.sweeps[c].range.describe() for c in CONTROLLERS),
+            *(r.claims[i].verdict for i in ids),
+        )
+        for r in rows
+    )
+    return Table(header, body)
+
+
+def event_table(repro) -> Table:
+    """Figs. 12-13 in numbers."""
+    from maglevkit.experiments.paper import LABELS
+
+    rows = []
+    for (c, kind), d in repro.disturbances.items():
+        r = d.recovery
+        rows.append(
+            (
+                f"Fig. 12 ({kind})",
+                LABELS[c],
+                str(d.traj.outcome[0]),
+                f"final |z - z_before| = {_num(r.deviation * 1e3)} mm, "
+                f"IAE after = {_num(r.iae * 1e3)} mm s",
+            )
+        )
+    for (c, kind), lr in repro.loads.items():
+        ld = lr.load
+        rows.append(
+            (
+                f"Fig. 13 ({kind})",
+                LABELS[c],
+                str(lr.traj.outcome[-1]),
+                f"shift of steady state = {_num(ld.shift * 1e3)} mm, "
+                f"|x_m - z| = {_num(ld.tracking_error * 1e3)} mm",
+            )
+        )
+    return Table(("figure", "controller", "outcome", "result"), tuple(rows))
+
+
+def _all_metrics(repro) -> Table:
+    from maglevkit.experiments.paper import LABELS
+
+    rows = []
+    numbers = {"pd": "10a", "mpd": "10b", "tdc": "11"}
+    for name, s in repro.steps.items():
+        rows += metrics_rows(
+            f"Fig. {numbers[name]}",
+            LABELS[name],
+            [_mm(x) for x in s.setpoints],
+            s.traj,
+            s.settling_step_info,
+        )
+    for (c, kind), d in repro.disturbances.items():
+        rows += metrics_rows(f"Fig. 12 ({kind})", LABELS[c], ["disturbed"], d.traj)
+    for (c, kind), lr in repro.loads.items():
+        labels = ["no mass", "mass"] if len(lr.traj) == 2 else ["mass step"]
+        rows += metrics_rows(f"Fig. 13 ({kind})", LABELS[c], labels, lr.traj)
+    return metrics_table(
+        rows,
+        "Metrics of every run, from the set-point step (control start). "
+        "step_info: control.step_info on the same samples, a cross-check.",
+    )
+
+
+def build_document(
+    repro,
+    figures: dict[str, list[FigureRef]],
+    forces: list[FigureRef],
+    elapsed: float,
+    args: argparse.Namespace,
+) -> Document:
+    """The report: claims first, then each experiment, the sensitivity study, the parameters."""
+    command = (
+        "maglev reproduce"
+        + (" --quick" if args.quick else "")
+        + (f" --rig {args.rig}" if args.rig else "")
+    )
+    plan_rows = tuple(repro.plan.to_rows())
+    return Document(
+        "maglevkit: reproduction of the paper's claims",
+        (
+            "A Single DOF Magnetic Levitation System using Time Delay Control and "
+            "Reduced-Order Observer: every experiment of section 4 rerun on the simulated "
+            "rig, and each claim judged from the simulated data by a stated rule.",
+            f"Generated by `{command}` (maglevkit {__version__}) in {elapsed:.1f} s. "
+            f"Rig: {args.rig or 'Rig.paper()'}.",
+        ),
+        (
+            Section(
+                "Claims",
+                ("Each tolerance is printed next to the number it tests.",),
+                (claims_table(repro.claims), checks_table(repro.claims)),
+            ),
+            Section(
+                "Operating range",
+                (f"A set-point is held when the run is {repro.plan.hold.describe()}.",),
+                (range_table(repro),),
+                tuple(figures["range"]),
+            ),
+            Section("Step responses (Figs. 10a, 10b, 11)", (), (), tuple(figures["steps"])),
+            Section(
+                "Disturbance (Fig. 12) and added mass (Fig. 13)",
+                (),
+                (event_table(repro),),
+                tuple(figures["disturbance"] + figures["mass"]),
+            ),
+            Section("Metrics", (), (_all_metrics(repro),)),
+            Section(
+                "Sensitivity: which assumptions make the range claims hold",
+                (
+                    "The operating-range sweep rerun on a ladder of rigs, from ideal "
+                    "instruments to the base rig with a computation delay.",
+                ),
+                (sensitivity_table(repro.sensitivity),),
+                tuple(figures["sensitivity"]),
+            ),
+            Section("Section 2: forces (Figs. 2-5)", (), (), tuple(forces)),
+            Section(
+                "Parameters used",
+                (),
+                (
+                    Table(("choice", "value"), plan_rows, "Experiment plan"),
+                    rig_table(repro.rig, "Rig"),
+                ),
+            ),
+        ),
+    )
+
+
+def claims_json(repro, elapsed: float, args: argparse.Namespace) -> dict:
+    """claims.json: each claim's id, statement, simulated value, verdict; ranges in mm."""
+    return {
+        "schema": SCHEMA,
+        "maglevkit_version": __version__,
+        "quick": bool(args.quick),
+        "rig": args.rig or "paper",
+        "elapsed_s": round(elapsed, 2),
+        "hold_rule": repro.plan.hold.describe(),
+        "claims": [c.to_dict() | {"tolerance": c.tolerance} for c in repro.claims],
+        "operating_range_mm": repro.ranges_mm(),
+        "sensitivity": [
+            {
+                "variant": r.variant.name,
+                "description": r.variant.description,
+                "operating_range_mm": {n: s.range.to_dict() for n, s in r.sweeps.items()},
+                "verdicts": {i: c.verdict for i, c in r.claims.items()},
+            }
+            for r in repro.sensitivity
+        ],
+    }

@@ -1,0 +1,146 @@
+"""``maglev simulate``: one scenario on the simulated rig; writes the trajectory and a plot.
+
+An unstable run is a result, not an error: the outcome is printed and the exit status
+is 0. Bad input (an unknown controller, a set-point outside the stops, a negative
+duration, a malformed ``MM@S``, a bad rig file) is one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from pathlib import Path
+
+from maglevkit.errors import MaglevError
+from maglevkit.validate import in_range, integer, positive
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_AT = re.compile(rf"^\s*({_NUMBER})\s*@\s*({_NUMBER})\s*$")
+
+#: The events ``--spike``, ``--force-impulse`` and ``--added-mass`` describe:
+#: option -> (the form shown in messages, the factor from the typed unit to SI).
+EVENT_FORMS: dict[str, tuple[str, float]] = {
+    "--spike": ("MM@S", 1e-3),
+    "--force-impulse": ("NS@S", 1.0),
+    "--added-mass": ("G@S", 1e-3),
+}
+
+
+def parse_at(option: str, text: str, duration: float) -> tuple[float, float]:
+    """Parse ``VALUE@TIME`` for ``option`` into ``(time s, value SI)``.
+
+    Parameters
+    ----------
+    option : str
+        One of :data:`EVENT_FORMS` (it fixes the unit: mm, N s or g).
+    text : str
+        What the user typed, e.g. ``"3@5"``.
+    duration : float
+        The run's length, s: the time must lie in [0, duration].
+
+    Returns
+    -------
+    (time, value) : tuple of float
+        The time in s and the value in SI units (m, N s, kg).
+
+    Raises
+    ------
+    MaglevError
+        When the text is malformed or the time is outside the run.
+    """
+    form, scale = EVENT_FORMS[option]
+    m = _AT.match(text)
+    if not m:
+        raise MaglevError(f"{option} must be {form}, e.g. 3@5; got {text!r}")
+    value, time = float(m.group(1)), float(m.group(2))
+    in_range(f"{option} time", time, 0.0, duration, "s")
+    return time, value * scale
+
+
+def add_parser(subparsers) -> None:
+    """Register ``maglev simulate``."""
+    p = subparsers.add_parser(
+        "simulate",
+        help="run one scenario and write its trajectory and a plot",
+        description="Run one scenario on the simulated rig; write the trajectory and a plot, "
+        "print the metrics and the outcome.",
+    )
+    p.add_argument("--controller", required=True, help="pd, mpd or tdc")
+    p.add_argument("--setpoint", required=True, metavar="MM", help="set-point, mm above rest")
+    p.add_argument("--duration", default="8", metavar="S", help="run length, s (default 8)")
+    p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
+    for option, (form, _) in EVENT_FORMS.items():
+        what = {
+            "--spike": "a one-sample spike of MM mm on the measured position at S s",
+            "--force-impulse": "a force impulse of NS N*s on the magnet at S s",
+            "--added-mass": "G g of extra load from S s on (0 = from the start)",
+        }[option]
+        p.add_argument(option, action="append", default=[], metavar=form, help=what)
+    p.add_argument("--seed", default="0", metavar="N", help="noise seed (default 0)")
+    p.add_argument("--out", default="maglev-results/simulate", metavar="DIR")
+    p.add_argument("--format", default="csv", choices=("csv", "npz", "mat"))
+    p.set_defaults(func=run)
+
+
+def _number(option: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise MaglevError(f"{option} must be a number; got {text!r}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate the options, run the scenario, write the files, print the summary."""
+    from maglevkit.experiments.paper import CONTROLLERS, LABELS, load_rig, single_run
+
+    if args.controller not in CONTROLLERS:
+        raise MaglevError(
+            f"--controller must be one of {', '.join(CONTROLLERS)}; got {args.controller!r}"
+        )
+    rig = load_rig(args.rig)
+    lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3
+    setpoint = in_range("--setpoint", _number("--setpoint", args.setpoint), lo_mm, top_mm, "mm")
+    duration = positive("--duration", _number("--duration", args.duration))
+    seed = integer("--seed", _int(args.seed), minimum=0)
+    events = {
+        option: [parse_at(option, text, duration) for text in getattr(args, _dest(option))]
+        for option in EVENT_FORMS
+    }
+    traj = single_run(
+        rig,
+        args.controller,
+        setpoint * 1e-3,
+        duration,
+        spikes=events["--spike"],
+        force_impulses=events["--force-impulse"],
+        mass_steps=events["--added-mass"],
+        seed=seed,
+    )
+    from maglevkit.commands.reproduce import metrics_rows, metrics_table
+    from maglevkit.report import figures as F
+    from maglevkit.report.markdown import table_markdown
+
+    out = Path(args.out)
+    stem = f"{args.controller}-{setpoint:g}mm"
+    data_path = traj.save(out / f"{stem}.{args.format}")
+    label = f"{LABELS[args.controller]}, {setpoint:g} mm"
+    runs = [(label, traj)]
+    png, csv = F.write_figure(
+        out / f"{stem}.png", [F.position_panel(label, runs, measured=True), F.current_panel(runs)]
+    )
+    rows = metrics_rows("simulate", LABELS[args.controller], [f"{setpoint:g} mm"], traj)
+    print(table_markdown(metrics_table(rows)))
+    print(f"outcome: {traj.outcome[0]}")
+    print(f"wrote {data_path} and {png} ({csv.name} beside it)")
+    return 0
+
+
+def _dest(option: str) -> str:
+    return option.lstrip("-").replace("-", "_")
+
+
+def _int(text: str) -> int | str:
+    try:
+        return int(text)
+    except ValueError:
+        return text
