@@ -129,6 +129,8 @@ class Controller(abc.ABC):
     reference_slots : tuple of int
         Columns of the state that hold the reference model's position and velocity
         (m, m/s), or ``()`` for a controller without a reference model.
+    limit_columns : tuple of int
+        Columns of the parameters that hold the command limits ``u_min, u_max`` (A).
     sample_time : float
         The sampling period Ts in s that the kernel was built for.
     """
@@ -137,6 +139,7 @@ class Controller(abc.ABC):
     kernel: ClassVar[Any] = None
     state_names: ClassVar[tuple[str, ...]] = ()
     reference_slots: ClassVar[tuple[int, ...]] = ()
+    limit_columns: ClassVar[tuple[int, ...]] = ()
 
     def __init__(self, sample_time: float) -> None:
         from maglevkit.validate import positive

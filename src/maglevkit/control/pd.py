@@ -120,6 +120,7 @@ class PD(Controller):
     name = "pd"
     kernel = _pd_kernel
     state_names = ("y_prev", "v_hat")
+    limit_columns = (5, 6)
 
     def __init__(
         self,

@@ -75,12 +75,13 @@ def _tdc_kernel(p, s, y, r):
     difference = p[8] > 0.5
     y_prev = s[0]
     r_prev = s[7]
-    a_delayed = s[4] if difference else s[2]
+    a_observer_delayed = s[2]
     reference_advance(p, _REF, s, 5, r_prev)
     v_obs = observer_velocity(p, _OBS, s[1], y_prev, r_prev, y)
     v_fd = filtered_difference(p[4], p[5], y_prev, y, s[3])
     s[4] = filtered_difference(p[4], p[5], s[3], v_fd, s[4])
     s[2] = model_acceleration(p, _REF, y, v_obs, r)
+    a_delayed = s[4] if difference else a_observer_delayed
     s[0] = y
     s[1] = v_obs
     s[3] = v_fd
@@ -132,6 +133,7 @@ class TDC(Controller):
     kernel = _tdc_kernel
     state_names = ("y_prev", "v_obs", "a_obs", "v_fd", "a_fd", "x_m", "v_m", "r_prev", "u_prev")
     reference_slots = (5, 6)
+    limit_columns = (6, 7)
 
     def __init__(
         self,

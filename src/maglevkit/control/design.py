@@ -1,0 +1,491 @@
+"""Every default gain, computed from stated specifications on the sampled-data linear loop.
+
+The plant is the linearization of eq. (6) at ``z0``: ``dz'' = a dz + b di`` with
+``a = K_z / m`` (1/s^2) and ``b = K_i / m`` (m/(s^2 A)), held by a zero-order hold and sampled
+every Ts. It has an unstable pole at ``+sqrt(a)`` (39.7 rad/s at 1 mm), so the PD must
+stabilize it. The design works on the *implemented* controllers: their compiled kernels are
+affine in their state and inputs (with the command limits lifted), so evaluating a kernel on
+unit vectors gives its exact discrete state-space model (:func:`controller_statespace`), and
+the closed loop, its poles, step response and margins follow from python-control.
+
+Specifications (:class:`Specs`, every field a stated default):
+
+* PD: settling time 0.16 s (2 % band, ``control.step_info``, section 4) with the closed-loop
+  pole pair's damping ratio ``pd_damping``; the continuous pole pair's natural frequency is
+  found by bisection so that the *sampled-data* loop (filter and hold included) settles in
+  exactly the specified time; then ``b kp - a = wc**2`` and ``b kD = 2 zeta wc``.
+* Reference model: ``omega_n = 4.5`` rad/s, ``zeta = 0.89`` (section 4).
+* TDC error poles at ``tdc_error_poles`` (rad/s): ``k2 = a_m2 + p1 + p2``,
+  ``k1 = a_m1 - p1 p2`` (error dynamics of ``paper/NOTES.md`` item 6).
+* Observer pole at ``observer_pole`` (rad/s): ``K = -observer_pole - a_m2``.
+* The finite-difference filters' bandwidths, and TDC's known dynamics (``B_bar = b``,
+  ``a_f = a``, the linearization: see :mod:`maglevkit.control.tdc`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+
+import control
+import numpy as np
+
+from maglevkit.control.base import Controller
+from maglevkit.control.pd import PD, ModelFollowingPD
+from maglevkit.control.reference import PAPER_OMEGA_N, PAPER_ZETA, coefficients
+from maglevkit.control.tdc import TDC
+from maglevkit.errors import MaglevError
+from maglevkit.validate import finite, in_range, positive
+
+
+def plant_statespace(a: float, b: float) -> control.StateSpace:
+    """The continuous linear plant ``[dz, dz']`` from ``di`` (A) to ``dz`` (m)."""
+    return control.ss([[0.0, 1.0], [a, 0.0]], [[0.0], [b]], [[1.0, 0.0]], [[0.0]])
+
+
+def controller_statespace(controller: Controller, run: int = 0) -> control.StateSpace:
+    """The exact discrete model of one run of a controller, limits lifted.
+
+    Parameters
+    ----------
+    controller : Controller
+        Any controller of this package (its kernel is affine in ``s``, ``y``, ``r``).
+    run : int
+        Which row of the parameter matrix to use.
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete (``dt = Ts``), states = the controller's state columns, inputs ``[y, r]``
+        (m), output ``u`` (A), in deviations from the kernel's value at zero state and input.
+    """
+    p = controller.params[min(run, controller.batch_size - 1)].copy()
+    lo, hi = controller.limit_columns
+    p[lo], p[hi] = -math.inf, math.inf
+    kernel = type(controller).kernel
+    n = len(controller.state_names)
+
+    def evaluate(s0: np.ndarray, y: float, r: float) -> tuple[np.ndarray, float]:
+        s = s0.copy()
+        u = kernel(p, s, y, r)
+        return s, u
+
+    s_base, u_base = evaluate(np.zeros(n), 0.0, 0.0)
+    A, B = np.zeros((n, n)), np.zeros((n, 2))
+    C, D = np.zeros((1, n)), np.zeros((1, 2))
+    for j in range(n):
+        s1, u1 = evaluate(np.eye(n)[j], 0.0, 0.0)
+        A[:, j], C[0, j] = s1 - s_base, u1 - u_base
+    for j, (y, r) in enumerate(((1.0, 0.0), (0.0, 1.0))):
+        s1, u1 = evaluate(np.zeros(n), y, r)
+        B[:, j], D[0, j] = s1 - s_base, u1 - u_base
+    return control.ss(A, B, C, D, controller.sample_time)
+
+
+def closed_loop(controller: Controller, a: float, b: float) -> control.StateSpace:
+    """The discrete closed loop of a controller and the ZOH-sampled plant, ``r`` -> ``dz``.
+
+    States ``[dz, dz', controller state...]``; both signals in m, deviations from ``z0``.
+    """
+    ts = controller.sample_time
+    plant = control.sample_system(plant_statespace(a, b), ts, method="zoh")
+    k = controller_statespace(controller)
+    Ap, Bp, Cp = plant.A, plant.B, plant.C
+    Dy, Dr = k.D[:, :1], k.D[:, 1:]
+    A = np.block([[Ap + Bp @ Dy @ Cp, Bp @ k.C], [k.B[:, :1] @ Cp, k.A]])
+    B = np.vstack([Bp @ Dr, k.B[:, 1:]])
+    C = np.hstack([Cp, np.zeros((1, k.nstates))])
+    return control.ss(A, B, C, np.zeros((1, 1)), ts)
+
+
+def loop_transfer(controller: Controller, a: float, b: float) -> control.StateSpace:
+    """The loop broken at the plant input: ``L = -K_y P``, discrete (negative feedback)."""
+    ts = controller.sample_time
+    plant = control.sample_system(plant_statespace(a, b), ts, method="zoh")
+    k = controller_statespace(controller)
+    k_y = control.ss(k.A, k.B[:, :1], -k.C, -k.D[:, :1], ts)
+    return control.series(plant, k_y)
+
+
+@dataclasses.dataclass(frozen=True)
+class Specs:
+    """The stated design specifications; every default gain follows from these.
+
+    Attributes
+    ----------
+    pd_settling_time : float
+        PD step settling time, s, 2 % band (section 4: 0.16 s).
+    pd_damping : float
+        Damping ratio of the PD's continuous design pole pair (1: critically damped, the
+        fastest pair without overshoot).
+    derivative_bandwidth : float
+        Bandwidth of the PD's derivative filter, rad/s.
+    omega_n, zeta : float
+        The reference model, rad/s and 1 (section 4: 4.5, 0.89).
+    tdc_error_poles : tuple of float
+        Two error poles of TDC with the paper's observer, rad/s. With its model-based
+        acceleration estimate, the time-delay estimate turns ``k1 e + k2 e'`` into an
+        integral action of gain 1/L, and the error obeys (ideal velocity, L = Ts)
+        ``e''' + a_m2 e'' + (a_m1 - k2/L) e' - (k1/L) e = 0``: the pole sum is fixed at
+        ``-a_m2`` and the third pole lands at ``-(a_m2 + p1 + p2)``. The default puts all
+        three at ``-a_m2/3``.
+    tdc_fd_error_poles : tuple of float
+        The error poles of TDC with the finite-difference estimate, rad/s: a true
+        acceleration estimate, so ``paper/NOTES.md`` item 6 applies,
+        ``e'' + (a_m2 - k2) e' + (a_m1 - k1) e = 0``.
+    observer_pole : float
+        The reduced-order observer's error pole ``-(a_m2 + K)``, rad/s.
+    difference_bandwidth : float
+        Bandwidth of TDC's finite-difference filters, rad/s. The time-delay loop is poorly
+        damped with a slower filter at ``B_bar = b`` (it adds lag to a one-sample delay).
+    """
+
+    pd_settling_time: float = 0.16
+    pd_damping: float = 1.0
+    derivative_bandwidth: float = 500.0
+    omega_n: float = PAPER_OMEGA_N
+    zeta: float = PAPER_ZETA
+    tdc_error_poles: tuple[float, float] = (-2.67, -2.67)
+    tdc_fd_error_poles: tuple[float, float] = (-20.0, -20.0)
+    observer_pole: float = -100.0
+    difference_bandwidth: float = 3000.0
+
+    def __post_init__(self) -> None:
+        positive("pd_settling_time", self.pd_settling_time)
+        in_range("pd_damping", self.pd_damping, 0.3, 2.0)
+        positive("derivative_bandwidth", self.derivative_bandwidth)
+        positive("omega_n", self.omega_n)
+        positive("zeta", self.zeta)
+        for name in ("tdc_error_poles", "tdc_fd_error_poles"):
+            poles = getattr(self, name)
+            if len(poles) != 2:
+                raise MaglevError(f"{name} must be two poles in rad/s; got {poles!r}")
+            for k, p in enumerate(poles):
+                if not finite(f"{name}[{k}]", p) < 0:
+                    raise MaglevError(f"{name}[{k}] must be a stable pole < 0 rad/s; got {p!r}")
+        if not finite("observer_pole", self.observer_pole) < 0:
+            raise MaglevError(f"observer_pole must be < 0 rad/s; got {self.observer_pole!r}")
+        positive("difference_bandwidth", self.difference_bandwidth)
+
+
+def _settling_time(controller: Controller, a: float, b: float, horizon: float) -> float:
+    """The 2 % settling time (s) of the sampled-data loop's step response.
+
+    ``inf`` when the loop is unstable or the response has not settled within ``horizon`` s.
+    """
+    loop = closed_loop(controller, a, b)
+    if np.max(np.abs(loop.poles())) >= 1.0:
+        return math.inf
+    t = np.arange(0.0, horizon, controller.sample_time)
+    try:
+        info = control.step_info(loop, T=t, SettlingTimeThreshold=0.02)
+    except IndexError:  # step_info finds no rise within the horizon
+        return math.inf
+    settled = float(info["SettlingTime"])
+    return settled if settled < 0.9 * horizon else math.inf
+
+
+def pd_gains(a: float, b: float, sample_time: float, specs: Specs = Specs()) -> dict[str, float]:
+    """PD gains meeting the settling-time spec on the sampled-data linear loop.
+
+    Parameters
+    ----------
+    a : float
+        ``K_z / m``, 1/s^2 (> 0: the open-loop plant is unstable).
+    b : float
+        ``K_i / m``, m/(s^2 A).
+    sample_time : float
+        Ts, s.
+    specs : Specs
+        ``pd_settling_time``, ``pd_damping``, ``derivative_bandwidth`` are used.
+
+    Returns
+    -------
+    dict
+        ``kp`` (A/m), ``kd`` (A s/m), ``omega_c`` (rad/s, the continuous pair's natural
+        frequency found by bisection), ``settling_time`` (s, achieved).
+    """
+    a, b = positive("a", a), positive("b", b)
+    zeta = specs.pd_damping
+
+    def gains(wc: float) -> tuple[float, float]:
+        return (a + wc**2) / b, 2.0 * zeta * wc / b
+
+    def settling(wc: float) -> float:
+        kp, kd = gains(wc)
+        pd = PD(
+            sample_time,
+            i0=0.0,
+            kp=kp,
+            kd=kd,
+            derivative_bandwidth=specs.derivative_bandwidth,
+            u_max=math.inf,
+            u_min=-1.0,
+        )
+        return _settling_time(pd, a, b, 10.0 * specs.pd_settling_time)
+
+    # Scan up from a slow pair for the first one that meets the spec, then bisect.
+    grid = np.geomspace(1.0, 0.5 / sample_time, 25)
+    meets = [settling(wc) <= specs.pd_settling_time for wc in grid]
+    if not any(meets) or meets[0]:
+        raise MaglevError(
+            f"pd_settling_time must be reachable by a PD on this plant at Ts = "
+            f"{sample_time:g} s; got {specs.pd_settling_time:g} s"
+        )
+    first = meets.index(True)
+    lo, hi = grid[first - 1], grid[first]
+    for _ in range(25):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if settling(mid) > specs.pd_settling_time else (lo, mid)
+    kp, kd = gains(hi)
+    return {"kp": kp, "kd": kd, "omega_c": hi, "settling_time": settling(hi)}
+
+
+def tdc_gains(
+    a_m1: float, a_m2: float, poles: tuple[float, float], estimator: str, sample_time: float
+) -> dict[str, float]:
+    """``k1`` (1/s^2) and ``k2`` (1/s) placing TDC's error poles (rad/s).
+
+    ``estimator="difference"``: ``(s - p1)(s - p2) = s^2 + (a_m2 - k2) s + (a_m1 - k1)``.
+    ``estimator="observer"``: the third-order error polynomial of :class:`Specs` with the
+    third pole at ``-(a_m2 + p1 + p2)``, which must be stable.
+    """
+    p1, p2 = poles
+    if estimator == "difference":
+        return {"k1": a_m1 - p1 * p2, "k2": a_m2 + p1 + p2}
+    p3 = -(a_m2 + p1 + p2)
+    if not p3 < 0:
+        raise MaglevError(
+            f"tdc_error_poles must sum to more than -a_m2 = {-a_m2:g} rad/s so that the third "
+            f"error pole -(a_m2 + p1 + p2) is stable; got {poles!r}"
+        )
+    c = np.poly([p1, p2, p3]).real
+    return {"k1": -c[3] * sample_time, "k2": (a_m1 - c[2]) * sample_time}
+
+
+@dataclasses.dataclass(frozen=True)
+class Margins:
+    """Stability margins of a loop broken at the plant input.
+
+    Attributes
+    ----------
+    gain_upper : float
+        Factor by which the loop gain may rise before instability (``inf`` if none).
+    gain_lower : float
+        Factor (< 1) to which it may fall before instability (0 if none): the unstable
+        plant needs a minimum gain.
+    phase : float
+        Phase margin, degrees (``inf`` without a gain crossover).
+    crossover : float
+        Gain-crossover frequency, rad/s (``nan`` without one).
+    """
+
+    gain_upper: float
+    gain_lower: float
+    phase: float
+    crossover: float
+
+
+def _stable_with_gain(loop: control.StateSpace, gain: float) -> bool:
+    """Whether the unit negative feedback of ``gain * loop`` is stable."""
+    closed = control.feedback(gain * loop, 1)
+    return bool(np.max(np.abs(closed.poles())) < 1.0)
+
+
+def _gain_limit(loop: control.StateSpace, inside: float, outside: float) -> float:
+    """Bisect (geometrically) the stability boundary between two loop-gain factors."""
+    for _ in range(40):
+        mid = math.sqrt(inside * outside)
+        inside, outside = (mid, outside) if _stable_with_gain(loop, mid) else (inside, mid)
+    return inside
+
+
+def margins(loop: control.StateSpace) -> Margins:
+    """The :class:`Margins` of a discrete loop whose unit negative feedback is stable.
+
+    The gain margins are found by scaling the loop and checking the closed-loop poles
+    (exact for an open-loop-unstable plant, whose lower margin sits at 0 rad/s); the phase
+    margin is ``control.stability_margins``' smallest.
+    """
+    big, small = 1e6, 1e-6
+    upper = math.inf if _stable_with_gain(loop, big) else _gain_limit(loop, 1.0, big)
+    lower = 0.0 if _stable_with_gain(loop, small) else _gain_limit(loop, 1.0, small)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # its fallback to the 'frd' method
+        _gm, pm, _sm, _wpc, wgc, _wms = control.stability_margins(loop, returnall=True)
+    pm = np.atleast_1d(np.asarray(pm, dtype=float))
+    wgc = np.atleast_1d(np.asarray(wgc, dtype=float))
+    k = int(np.argmin(np.abs(pm))) if pm.size else -1
+    return Margins(
+        gain_upper=upper,
+        gain_lower=lower,
+        phase=float(pm[k]) if pm.size else math.inf,
+        crossover=float(wgc[k]) if pm.size else math.nan,
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class LoopReport:
+    """One controller's design: its gains and the analysis of its sampled-data loop.
+
+    Attributes
+    ----------
+    controller : Controller
+        The controller built with the designed gains.
+    gains : dict of str to (float, str)
+        Each gain with its unit.
+    poles_z : numpy.ndarray (N,) complex
+        Closed-loop poles of the sampled-data linear loop (z plane).
+    poles_s : numpy.ndarray (N,) complex
+        The same as ``log(z) / Ts``, rad/s.
+    stable : bool
+        All ``|z| < 1``.
+    margins : Margins
+        At the plant input.
+    """
+
+    controller: Controller
+    gains: dict[str, tuple[float, str]]
+    poles_z: np.ndarray
+    poles_s: np.ndarray
+    stable: bool
+    margins: Margins
+
+
+@dataclasses.dataclass(frozen=True)
+class Design:
+    """The full design: operating point, specs, and one :class:`LoopReport` per controller."""
+
+    z0: float
+    i0: float
+    a: float
+    b: float
+    sample_time: float
+    specs: Specs
+    loops: dict[str, LoopReport]
+
+    @property
+    def open_loop_pole(self) -> float:
+        """The plant's unstable pole ``+sqrt(a)``, rad/s."""
+        return math.sqrt(self.a)
+
+    def controllers(self) -> dict[str, Controller]:
+        """The designed controllers by name: ``pd``, ``mpd``, ``tdc``, ``tdc-fd``."""
+        return {name: loop.controller.copy() for name, loop in self.loops.items()}
+
+
+def _report(
+    controller: Controller, gains: dict[str, tuple[float, str]], a: float, b: float
+) -> LoopReport:
+    pz = np.sort_complex(closed_loop(controller, a, b).poles().astype(complex))
+    nonzero = np.abs(pz) > 0.0
+    ps = np.full(pz.shape, -np.inf + 0j)  # z = 0: a deadbeat state (a stored past sample)
+    ps[nonzero] = np.log(pz[nonzero]) / controller.sample_time
+    return LoopReport(
+        controller,
+        gains,
+        pz,
+        ps,
+        bool(np.all(np.abs(pz) < 1.0)),
+        margins(loop_transfer(controller, a, b)),
+    )
+
+
+def design(
+    z0: float,
+    i0: float,
+    a: float,
+    b: float,
+    sample_time: float,
+    u_max: float,
+    specs: Specs = Specs(),
+    u_min: float = 0.0,
+) -> Design:
+    """Design every controller for the linearization at ``z0``.
+
+    Parameters
+    ----------
+    z0 : float
+        Operating point, m.
+    i0 : float
+        Equilibrium current at ``z0``, A.
+    a : float
+        ``K_z / m``, 1/s^2.
+    b : float
+        ``K_i / m``, m/(s^2 A).
+    sample_time : float
+        Ts, s.
+    u_max, u_min : float
+        Command limits, A.
+    specs : Specs
+        The specifications.
+
+    Returns
+    -------
+    Design
+    """
+    z0, i0 = finite("z0", z0), finite("i0", i0)
+    a, b, ts = positive("a", a), positive("b", b), positive("sample_time", sample_time)
+    pd = pd_gains(a, b, ts, specs)
+    (a_m1,), (a_m2,), _ = coefficients(specs.omega_n, specs.zeta)
+    common = {
+        "i0": i0,
+        "kp": pd["kp"],
+        "kd": pd["kd"],
+        "derivative_bandwidth": specs.derivative_bandwidth,
+        "u_max": u_max,
+        "u_min": u_min,
+    }
+    pd_units = {
+        "i0": (i0, "A"),
+        "kp": (pd["kp"], "A/m"),
+        "kd": (pd["kd"], "A s/m"),
+        "derivative_bandwidth": (specs.derivative_bandwidth, "rad/s"),
+    }
+    loops = {
+        "pd": _report(PD(ts, **common), pd_units, a, b),
+        "mpd": _report(
+            ModelFollowingPD(ts, **common, omega_n=specs.omega_n, zeta=specs.zeta),
+            {**pd_units, "omega_n": (specs.omega_n, "rad/s"), "zeta": (specs.zeta, "1")},
+            a,
+            b,
+        ),
+    }
+    observer_gain = -specs.observer_pole - a_m2
+    for name, estimator, poles in (
+        ("tdc", "observer", specs.tdc_error_poles),
+        ("tdc-fd", "difference", specs.tdc_fd_error_poles),
+    ):
+        k = tdc_gains(a_m1, a_m2, poles, estimator, ts)
+        tdc = TDC(
+            ts,
+            k1=k["k1"],
+            k2=k["k2"],
+            b_bar=b,
+            a_f=a,
+            observer_gain=observer_gain,
+            filter_bandwidth=specs.difference_bandwidth,
+            u_start=i0,
+            u_max=u_max,
+            u_min=u_min,
+            omega_n=specs.omega_n,
+            zeta=specs.zeta,
+            estimator=estimator,
+        )
+        units = {
+            "k1": (k["k1"], "1/s^2"),
+            "k2": (k["k2"], "1/s"),
+            "b_bar": (b, "m/(s^2 A)"),
+            "a_f": (a, "1/s^2"),
+            "u_start": (i0, "A"),
+            "omega_n": (specs.omega_n, "rad/s"),
+            "zeta": (specs.zeta, "1"),
+        }
+        units.update(
+            {"observer_gain": (observer_gain, "1/s")}
+            if estimator == "observer"
+            else {"filter_bandwidth": (specs.difference_bandwidth, "rad/s")}
+        )
+        loops[name] = _report(tdc, units, a, b)
+    return Design(z0, i0, a, b, ts, specs, loops)
