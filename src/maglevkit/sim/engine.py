@@ -215,17 +215,28 @@ def _loop(
                 break
 
 
+def _pinned(x: np.ndarray, limit: np.ndarray) -> np.ndarray:
+    """Where ``x`` (m, W) sits at ``limit`` (scalar or (m, 1)); infinite limits never bind."""
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(limit) & (np.abs(x - limit) <= 1e-9 * np.maximum(1.0, np.abs(limit)))
+
+
 def _classify(
     z: np.ndarray,
+    u: np.ndarray,
     q: np.ndarray,
     stop: np.ndarray,
     k_start: int,
     window: int,
     stops: tuple[float, float],
-    q_limits: tuple[float, float],
+    limits: tuple[np.ndarray, ...],
     fraction: float,
 ) -> np.ndarray:
-    """Outcome codes (indices into :data:`OUTCOMES`) of runs with full-resolution z, q (m, T)."""
+    """Outcome codes (indices into :data:`OUTCOMES`) of runs with full-resolution z, u, q (m, T).
+
+    ``limits`` holds the amplifier's output limits and, when the controller declares them,
+    its per-run command limits ``(u_min, u_max)``, each (m, 1).
+    """
     n_t = z.shape[1]
     z_lo, z_hi = stops
     controlled = z[:, k_start:]
@@ -233,10 +244,10 @@ def _classify(
     lifted = (controlled > z_lo).any(axis=1)
     hit = (controlled >= z_hi).any(axis=1)
     grounded = (z[:, last] <= z_lo).any(axis=1)
-    pinned = np.zeros(q[:, last].shape, dtype=bool)
-    for limit in q_limits:
-        if abs(limit) < _PROBE / 10:
-            pinned |= np.abs(q[:, last] - limit) <= 1e-9 * max(1.0, abs(limit))
+    q_lo, q_hi, *u_limits = limits
+    pinned = _pinned(q[:, last], q_lo) | _pinned(q[:, last], q_hi)
+    for limit in u_limits:
+        pinned |= _pinned(u[:, last], limit)
     saturated = pinned.mean(axis=1) >= fraction
     code = np.full(z.shape[0], OUTCOMES.index("levitating"))
     # Assigned from the weakest to the strongest, so the strongest wins.
@@ -342,7 +353,8 @@ def simulate(
     ap = np.ascontiguousarray(rig.actuator_params(), dtype=float)
     pp = np.ascontiguousarray(rig.plant_params(), dtype=float)
     current_mode = rig.amplifier.mode == "current"
-    q_limits = (actuate(ap, -_PROBE), actuate(ap, _PROBE))
+    q_limits = [np.array(actuate(ap, sign * _PROBE)) for sign in (-1.0, 1.0)]
+    q_limits = [np.where(np.abs(x) < _PROBE / 10, x, np.inf) for x in q_limits]
     noise_std = float(rig.sensor.noise_std)
     delay = integer("delay_samples", rig.delay_samples, minimum=0)
     k_start = sample_index(control_start, ts)
@@ -371,9 +383,10 @@ def simulate(
             noise = np.zeros((1, n_t))
         out = np.zeros((len(CHANNELS), m, n_t))
         stop = np.empty(m, dtype=np.int64)
+        p = params if params.shape[0] == 1 else params[rows]
         _loop(
             kernel,
-            params if params.shape[0] == 1 else params[rows],
+            p,
             np.ascontiguousarray(states[rows]),
             slots,
             sp,
@@ -397,7 +410,10 @@ def simulate(
             stop,
         )
         z, q = out[_Z], out[_Q]
-        code = _classify(z, q, stop, k_start, window, stops, q_limits, rules.saturation_fraction)
+        limits = (*q_limits, *(p[:, [c]] for c in controller.limit_columns))
+        code = _classify(
+            z, out[_U], q, stop, k_start, window, stops, limits, rules.saturation_fraction
+        )
         metrics = step_metrics(t, z, out[_R], out[_I], start=control_start)
         kept = {name: out[CHANNELS.index(name), :, :: save.every].copy() for name in names}
         return code, t[np.minimum(stop, n_t - 1)], metrics, kept
