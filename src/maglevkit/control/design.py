@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
+from typing import Any
 
 import control
 import numpy as np
@@ -447,7 +448,7 @@ def design(
         "pd": _report(PD(ts, **common), pd_units, a, b),
         "mpd": _report(
             ModelFollowingPD(ts, **common, omega_n=specs.omega_n, zeta=specs.zeta),
-            {**pd_units, "omega_n": (specs.omega_n, "rad/s"), "zeta": (specs.zeta, "1")},
+            {**pd_units, "omega_n": (specs.omega_n, "rad/s"), "zeta": (specs.zeta, "")},
             a,
             b,
         ),
@@ -480,7 +481,7 @@ def design(
             "a_f": (a, "1/s^2"),
             "u_start": (i0, "A"),
             "omega_n": (specs.omega_n, "rad/s"),
-            "zeta": (specs.zeta, "1"),
+            "zeta": (specs.zeta, ""),
         }
         units.update(
             {"observer_gain": (observer_gain, "1/s")}
@@ -489,3 +490,59 @@ def design(
         )
         loops[name] = _report(tdc, units, a, b)
     return Design(z0, i0, a, b, ts, specs, loops)
+
+
+def max_current(rig: Any) -> float:
+    """The rig's largest steady coil current, A: the controllers' ``u_max``.
+
+    ``current_max`` of a current-source amplifier; ``voltage_max / R`` of a voltage
+    amplifier; ``inf`` when the amplifier does not saturate.
+    """
+    amp = rig.amplifier
+    if not amp.saturate:
+        return math.inf
+    if amp.mode == "current":
+        return float(amp.current_max)
+    return float(amp.voltage_max) / float(rig.coil.resistance)
+
+
+def min_current(rig: Any) -> float:
+    """The rig's smallest coil current, A: the controllers' ``u_min`` (0 when unipolar)."""
+    amp = rig.amplifier
+    if not amp.saturate:
+        return 0.0
+    if amp.mode == "current":
+        return max(float(amp.current_min), 0.0)
+    return max(float(amp.voltage_min) / float(rig.coil.resistance), 0.0)
+
+
+def rig_design(rig: Any, z0: float = 1e-3, specs: Specs = Specs()) -> Design:
+    """:func:`design` for ``rig.linearize(z0)`` at ``rig.sample_time``, limits from the rig."""
+    lin = rig.linearize(positive("z0", z0))
+    return design(
+        lin.z0,
+        lin.i0,
+        lin.a,
+        lin.b,
+        rig.sample_time,
+        max_current(rig),
+        specs,
+        u_min=min_current(rig),
+    )
+
+
+def default_controllers(
+    rig: Any, z0: float = 1e-3, specs: Specs = Specs()
+) -> dict[str, Controller]:
+    """The designed controllers for a rig: ``pd``, ``mpd``, ``tdc``, ``tdc-fd``.
+
+    Parameters
+    ----------
+    rig : maglevkit.plant.Rig
+        Its linearization at ``z0``, sampling time and amplifier limits are used.
+    z0 : float
+        Design operating point, m.
+    specs : Specs
+        The specifications.
+    """
+    return rig_design(rig, z0, specs).controllers()
