@@ -101,7 +101,7 @@ def step_metrics(
     t : ndarray (T,)
         Sample times, s, uniformly spaced.
     z, r, i : ndarray (n, T) or (T,)
-        True position m, reference m and coil current A.
+        True position m, reference m and coil current A (broadcast against each other).
     start : float
         Window start (the control start), s; must leave at least one sample.
     threshold : float
@@ -117,7 +117,7 @@ def step_metrics(
     threshold = in_range("threshold", threshold, 0.0, 1.0)
     final_window = positive("final_window", final_window)
     t = np.asarray(t, dtype=float)
-    z, r, i = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (z, r, i))
+    z, r, i = np.broadcast_arrays(*(np.atleast_2d(np.asarray(a, dtype=float)) for a in (z, r, i)))
     ts = t[1] - t[0] if t.size > 1 else 1.0
     tol = 1e-9 * ts
     after = t >= start - tol

@@ -69,7 +69,10 @@ def _events(name: str, value: Any, width: int, checks) -> tuple[tuple[float, ...
 
 
 def _seed(name: str, value: Any) -> int:
-    return integer(name, value, minimum=0)
+    seed = integer(name, value, minimum=0)
+    if seed >= 2**63:
+        raise MaglevError(f"{name} must be a whole number < 2**63; got {seed}")
+    return seed
 
 
 def sample_index(time: float, sample_time: float) -> int:
