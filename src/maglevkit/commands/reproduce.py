@@ -54,12 +54,12 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Compute everything, then write the files, then print the claims."""
-    from maglevkit.experiments import paper, sensitivity
+    from maglevkit.experiments import paper
     from maglevkit.progress import Progress
 
     rig = paper.load_rig(args.rig)
     plan = paper.Plan.quick() if args.quick else paper.Plan()
-    progress = Progress(paper.steps_total(len(sensitivity.VARIANTS)) + 1)
+    progress = Progress(paper.steps_total(plan) + 1)
     t0 = time.perf_counter()
     repro = paper.reproduce(rig, plan, progress)
     forces = section2_figures(Path(args.out) / "forces")
@@ -192,7 +192,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     refs: dict[str, list[FigureRef]] = {
         k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity")
     }
-    numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11"}
+    numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11", "tdc-fd": "Fig. 11 (alt.)"}
     for name, s in repro.steps.items():
         runs = F.split_runs(s.traj, [_mm(x) for x in s.setpoints])
         title = f"{numbers[name]}: {LABELS[name]} step responses"
@@ -205,12 +205,20 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
             )
         )
     rows = [(LABELS[n], s.setpoints, s.held) for n, s in repro.sweeps.items()]
+    errors = [
+        (LABELS[n], s.setpoints, np.where(s.held, s.steady_state_error, np.nan))
+        for n, s in repro.sweeps.items()
+    ]
     refs["range"].append(
         put(
             "operating-range",
-            [F.range_panel("operating range", rows)],
+            [
+                F.range_panel("operating range", rows),
+                F.error_panel("steady-state error where held", errors),
+            ],
             "",
-            "Set-points held (circles) and not held (crosses) per controller",
+            "Set-points held (circles) and not held (crosses) per controller, and the "
+            "steady-state error where held",
         )
     )
     kinds = {
@@ -321,15 +329,15 @@ def range_table(repro) -> Table:
 
 def sensitivity_table(rows) -> Table:
     """One row per rung: assumptions, each controller's range, the range claims' verdicts."""
-    from maglevkit.experiments.paper import CONTROLLERS, LABELS
+    from maglevkit.experiments.paper import ALL_CONTROLLERS, LABELS
 
     ids = ("pd-range", "mpd-range", "tdc-range")
-    header = ("variant", "assumptions", *(f"{LABELS[c]} range" for c in CONTROLLERS), *ids)
+    header = ("variant", "assumptions", *(f"{LABELS[c]} range" for c in ALL_CONTROLLERS), *ids)
     body = tuple(
         (
             r.variant.name,
             r.variant.description,
-            *(r.sweeps[c].range.describe() for c in CONTROLLERS),
+            *(r.sweeps[c].range.describe() for c in ALL_CONTROLLERS),
             *(r.claims[i].verdict for i in ids),
         )
         for r in rows
@@ -371,7 +379,7 @@ def _all_metrics(repro) -> Table:
     from maglevkit.experiments.paper import LABELS
 
     rows = []
-    numbers = {"pd": "10a", "mpd": "10b", "tdc": "11"}
+    numbers = {"pd": "10a", "mpd": "10b", "tdc": "11", "tdc-fd": "11 (alt.)"}
     for name, s in repro.steps.items():
         rows += metrics_rows(
             f"Fig. {numbers[name]}",

@@ -65,7 +65,11 @@ def add_parser(subparsers) -> None:
         description="Run one scenario on the simulated rig; write the trajectory and a plot, "
         "print the metrics and the outcome.",
     )
-    p.add_argument("--controller", required=True, help="pd, mpd or tdc")
+    p.add_argument(
+        "--controller",
+        required=True,
+        help="pd, mpd, tdc, or tdc-fd (TDC with a finite-difference acceleration estimate)",
+    )
     p.add_argument("--setpoint", required=True, metavar="MM", help="set-point, mm above rest")
     p.add_argument("--duration", default="8", metavar="S", help="run length, s (default 8)")
     p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
@@ -91,11 +95,11 @@ def _number(option: str, text: str) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Validate the options, run the scenario, write the files, print the summary."""
-    from maglevkit.experiments.paper import CONTROLLERS, LABELS, load_rig, single_run
+    from maglevkit.experiments.paper import ALL_CONTROLLERS, LABELS, load_rig, single_run
 
-    if args.controller not in CONTROLLERS:
+    if args.controller not in ALL_CONTROLLERS:
         raise MaglevError(
-            f"--controller must be one of {', '.join(CONTROLLERS)}; got {args.controller!r}"
+            f"--controller must be one of {', '.join(ALL_CONTROLLERS)}; got {args.controller!r}"
         )
     rig = load_rig(args.rig)
     lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3

@@ -21,6 +21,7 @@ band, the force impulse) are fields of :class:`Plan` with documented defaults; s
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -30,11 +31,21 @@ import numpy as np
 from maglevkit.experiments.claims import Load, OperatingRange, Recovery, operating_range
 from maglevkit.validate import in_range, positive
 
-#: The controllers of section 4, in report order.
+#: The controllers of section 4, in report order; the claims are judged on these.
 CONTROLLERS: tuple[str, ...] = ("pd", "mpd", "tdc")
 
+#: Every controller the experiments run: section 4's, and TDC with the control layer's
+#: alternative acceleration estimate (a filtered finite difference instead of the
+#: reduced-order observer), shown beside the paper's TDC for comparison.
+ALL_CONTROLLERS: tuple[str, ...] = (*CONTROLLERS, "tdc-fd")
+
 #: How the report names them.
-LABELS: dict[str, str] = {"pd": "PD", "mpd": "modified PD", "tdc": "TDC"}
+LABELS: dict[str, str] = {
+    "pd": "PD",
+    "mpd": "modified PD",
+    "tdc": "TDC",
+    "tdc-fd": "TDC (finite difference)",
+}
 
 MM = 1e-3
 
@@ -63,11 +74,24 @@ def load_rig(path: str | os.PathLike | None = None):
     return Rig.paper() if path is None else Rig.from_toml(path)
 
 
-def controllers(rig) -> dict[str, Any]:
-    """The default, designed controllers of ``rig``, keyed by :data:`CONTROLLERS`."""
-    from maglevkit.control.design import default_controllers
+@functools.lru_cache(maxsize=16)
+def design(rig):
+    """The default design of ``rig`` (:func:`maglevkit.control.design.rig_design`), cached.
 
-    return default_controllers(rig)
+    The design depends only on the rig (a frozen, hashable tree), so every experiment on
+    one rig shares it. Its ``loops`` hold each controller's gains, poles and margins.
+    """
+    from maglevkit.control.design import rig_design
+
+    return rig_design(rig)
+
+
+def controllers(rig) -> dict[str, Any]:
+    """The default, designed controllers of ``rig``, keyed by :data:`CONTROLLERS` (copies).
+
+    The same controllers as :func:`maglevkit.control.design.default_controllers`.
+    """
+    return design(rig).controllers()
 
 
 # --------------------------------------------------------------------------------------
@@ -150,6 +174,9 @@ class Plan:
     recovery_window : float
         The final window over which a disturbed run must be back near its
         pre-disturbance position, s.
+    variants : tuple of str, optional
+        Names of the sensitivity rungs to run (:data:`~maglevkit.experiments.sensitivity.VARIANTS`);
+        ``None``: all.
     """
 
     step_setpoints: tuple[float, ...] = (1.0e-3, 1.25e-3, 1.5e-3, 1.75e-3, 2.0e-3)
@@ -165,6 +192,7 @@ class Plan:
     added_mass: float = 2.2e-3
     hold: HoldRule = field(default_factory=HoldRule)
     recovery_window: float = 1.0
+    variants: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         positive("step_duration", self.step_duration)
@@ -186,6 +214,7 @@ class Plan:
             event_time=2.5,
             hold=HoldRule(settle=1.5),
             recovery_window=0.5,
+            variants=("ideal", "base"),
         )
 
     def to_rows(self) -> list[tuple[str, str]]:
@@ -550,8 +579,8 @@ class Reproduction:
         return {name: s.range.to_dict() for name, s in self.sweeps.items()}
 
 
-#: The event controllers of Figs. 12-13 (the paper compares TDC with the modified PD).
-EVENT_CONTROLLERS: tuple[str, ...] = ("tdc", "mpd")
+#: The controllers of Figs. 12-13: the paper compares TDC with the modified PD.
+EVENT_CONTROLLERS: tuple[str, ...] = ("tdc", "mpd", "tdc-fd")
 
 
 def range_claims(sweeps: dict[str, Sweep]) -> tuple:
@@ -631,11 +660,11 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
             progress.step(label)
 
     steps = {}
-    for name in CONTROLLERS:
+    for name in ALL_CONTROLLERS:
         steps[name] = step_responses(rig, name, plan)
         done(f"step responses: {LABELS[name]}")
     sweeps = {}
-    for name in CONTROLLERS:
+    for name in ALL_CONTROLLERS:
         sweeps[name] = sweep(rig, name, plan)
         done(f"operating range: {LABELS[name]} {sweeps[name].range.describe()}")
     disturbances = {}
@@ -648,7 +677,7 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         done(f"disturbance and added mass: {LABELS[name]}")
     force = section2.fig5()
     done("Fig. 5 force comparison")
-    study = sensitivity.study(rig, plan, progress=progress)
+    study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress)
     judged = paper_claims(steps, sweeps, disturbances, loads, force.theory, force.experiment, plan)
     base = "judged on the base rig only"
     judged = tuple(
@@ -663,6 +692,9 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
     return Reproduction(rig, plan, steps, sweeps, disturbances, loads, force, study, judged)
 
 
-def steps_total(n_variants: int) -> int:
-    """How many progress steps :func:`reproduce` takes with ``n_variants`` sensitivity rungs."""
-    return 2 * len(CONTROLLERS) + len(EVENT_CONTROLLERS) + 1 + n_variants
+def steps_total(plan: Plan) -> int:
+    """How many progress steps :func:`reproduce` takes with ``plan``."""
+    from maglevkit.experiments import sensitivity
+
+    n_variants = len(sensitivity.variants(plan.variants))
+    return 2 * len(ALL_CONTROLLERS) + len(EVENT_CONTROLLERS) + 1 + n_variants

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from maglevkit.experiments import claims
-from maglevkit.experiments.paper import CONTROLLERS, Plan, Sweep, range_claims, sweep
+from maglevkit.experiments.paper import ALL_CONTROLLERS, Plan, Sweep, range_claims, sweep
 
 _IDEAL_SENSOR = {"sensor.kind": "ideal", "sensor.noise_std": 0.0, "adc.quantize": False}
 _QUIET_HALL = {"sensor.noise_std": 0.0, "adc.quantize": False}
@@ -113,6 +113,17 @@ class Row:
     claims: dict[str, claims.Claim]
 
 
+def variants(names: tuple[str, ...] | None = None) -> tuple[Variant, ...]:
+    """The rungs called ``names`` (in ladder order), or all of :data:`VARIANTS` for ``None``."""
+    if names is None:
+        return VARIANTS
+    known = {v.name for v in VARIANTS}
+    for n in names:
+        if n not in known:
+            raise ValueError(f"variant must be one of {', '.join(sorted(known))}; got {n!r}")
+    return tuple(v for v in VARIANTS if v.name in names)
+
+
 def variant_rig(rig, variant: Variant):
     """``rig`` with the variant's changes applied."""
     return rig.with_(**variant.changes) if variant.changes else rig
@@ -139,7 +150,7 @@ def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=No
     rows = []
     for v in variants:
         r = variant_rig(rig, v)
-        sweeps = {name: sweep(r, name, plan) for name in CONTROLLERS}
+        sweeps = {name: sweep(r, name, plan) for name in ALL_CONTROLLERS}
         rows.append(Row(v, sweeps, {c.id: c for c in range_claims(sweeps)}))
         if progress is not None:
             progress.step(f"sensitivity: {v.name}")

@@ -200,3 +200,21 @@ def range_panel(title: str, rows: Sequence[tuple[str, object, object]]) -> Panel
     return Panel(
         title, "set-point (mm)", "", tuple(series), tuple(r[0] for r in rows), legend=False
     )
+
+
+def error_panel(title: str, rows: Sequence[tuple[str, object, object]]) -> Panel:
+    """Steady-state error (set-point minus final position) against the set-point.
+
+    Parameters
+    ----------
+    title : str
+    rows : sequence of (name, setpoints (n,) m, error (n,) m)
+        NaN errors (runs that were not held) are left out.
+    """
+    series = []
+    for name, setpoints, error in rows:
+        sp = np.asarray(setpoints, float) * MM
+        e = np.asarray(error, float) * MM
+        ok = np.isfinite(e)
+        series.append(Series(name, sp[ok], e[ok], "o-"))
+    return Panel(title, "set-point (mm)", "set-point - final position (mm)", tuple(series))
