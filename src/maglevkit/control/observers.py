@@ -87,7 +87,9 @@ def observer_velocity(q, j, xb_prev, y_prev, r_prev, y):
     return xc + q[j] * y
 
 
-def difference_coefficient(bandwidth: Any, sample_time: float) -> np.ndarray:
+def difference_coefficient(
+    bandwidth: Any, sample_time: float, name: str = "filter_bandwidth"
+) -> np.ndarray:
     """``alpha = exp(-w_f Ts)`` of the filtered difference, (1,) or (n,).
 
     Parameters
@@ -96,8 +98,10 @@ def difference_coefficient(bandwidth: Any, sample_time: float) -> np.ndarray:
         The low-pass bandwidth ``w_f``, rad/s, > 0.
     sample_time : float
         Ts, s.
+    name : str
+        The parameter's name in error messages.
     """
-    return np.exp(-per_run("filter_bandwidth", bandwidth, positive) * sample_time)
+    return np.exp(-per_run(name, bandwidth, positive) * sample_time)
 
 
 @njit

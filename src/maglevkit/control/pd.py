@@ -139,7 +139,9 @@ class PD(Controller):
             "i0": per_run("i0", i0, finite),
             "kp": per_run("kp", kp, positive),
             "kd": per_run("kd", kd, non_negative),
-            "derivative_bandwidth": difference_coefficient(derivative_bandwidth, sample_time),
+            "derivative_bandwidth": difference_coefficient(
+                derivative_bandwidth, sample_time, "derivative_bandwidth"
+            ),
             "inv_ts": np.array([1.0 / self.sample_time]),
             "u_min": lo,
             "u_max": hi,
