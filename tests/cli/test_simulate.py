@@ -90,5 +90,5 @@ def test_a_run_writes_trajectory_and_plot(capsys, tmp_path, fmt):
     traj = Trajectory.load(tmp_path / f"pd-1mm.{fmt}")
     assert traj.outcome.size == 1 and traj.time[-1] == pytest.approx(1.5)
     assert np.max(traj.y[0] - traj.z[0]) > 2.5e-3  # the spike is on the measurement
-    assert (tmp_path / "pd-1mm.png").stat().st_size > 0
-    assert (tmp_path / "pd-1mm.csv").exists() if fmt == "npz" else True
+    assert (tmp_path / "pd-1mm-plot.png").stat().st_size > 0
+    assert (tmp_path / "pd-1mm-plot.csv").exists()

@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     label = f"{LABELS[args.controller]}, {setpoint:g} mm"
     runs = [(label, traj)]
     png, csv = F.write_figure(
-        out / f"{stem}.png", [F.position_panel(label, runs, measured=True), F.current_panel(runs)]
+        out / f"{stem}-plot.png", [F.position_panel(label, runs, measured=True), F.current_panel(runs)]
     )
     rows = metrics_rows("simulate", LABELS[args.controller], [f"{setpoint:g} mm"], traj)
     print(table_markdown(metrics_table(rows)))
