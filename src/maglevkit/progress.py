@@ -29,4 +29,5 @@ class Progress:
         self.done += 1
         if self.enabled:
             elapsed = time.perf_counter() - self.t0
-            print(f"[{self.done}/{self.total}] {label} ({elapsed:.1f} s)", file=self.stream, flush=True)
+            line = f"[{self.done}/{self.total}] {label} ({elapsed:.1f} s)"
+            print(line, file=self.stream, flush=True)

@@ -90,7 +90,7 @@ def finite_array(name: str, value: Any, shape: tuple[int | None, ...] | None = N
         raise MaglevError(f"{name} must be an array of numbers; got {value!r}") from None
     if shape is not None:
         ok = arr.ndim == len(shape) and all(
-            want is None or have == want for have, want in zip(arr.shape, shape)
+            want is None or have == want for have, want in zip(arr.shape, shape, strict=True)
         )
         if not ok:
             want_s = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
