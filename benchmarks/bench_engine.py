@@ -122,9 +122,12 @@ def main() -> None:
     print(f"peers timed over {PEER_HORIZON} s and scaled x{scale:g}; peer batches = 1000 x one run")
     if batch != BATCH:
         print(f"engine batch timed with {batch} runs and scaled to {BATCH}")
-    print(f"{'loop':45s} {'one 10 s run':>14s} {'1000 runs':>12s} {'ratio':>8s}")
+    print(f"{'loop':45s} {'one 10 s run':>14s} {'ratio':>7s} {'1000 runs':>12s} {'ratio':>7s}")
     for name, one, b in rows:
-        print(f"{name:45s} {one * 1e3:11.1f} ms {b:10.1f} s {one / engine_one:7.0f}x")
+        print(
+            f"{name:45s} {one * 1e3:11.1f} ms {one / engine_one:6.0f}x"
+            f" {b:10.1f} s {b / rows[0][2]:6.0f}x"
+        )
 
 
 if __name__ == "__main__":
