@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
 
     write_html(out / "report.html", doc)
     write_markdown(out / "report.md", doc)
-    table = table_markdown(claims_table(repro.claims))
+    table = table_markdown(summary_table(repro.claims))
     if args.json:
         print(json.dumps(data, indent=2))
         print(table, file=sys.stderr)
@@ -99,6 +99,14 @@ def claims_table(claims) -> Table:
     return Table(
         ("claim", "paper", "simulated", "tolerance", "verdict"),
         tuple((c.id, c.statement, c.simulated, c.tolerance, c.verdict) for c in claims),
+    )
+
+
+def summary_table(claims) -> Table:
+    """The claims table as the terminal shows it: id, simulated figure, tolerance, verdict."""
+    return Table(
+        ("claim", "simulated", "tolerance", "verdict"),
+        tuple((c.id, c.simulated, c.tolerance, c.verdict) for c in claims),
     )
 
 
@@ -306,6 +314,30 @@ def rig_table(rig, caption: str = "") -> Table:
     return Table(("parameter", "value", "unit", "meaning"), tuple(rows), caption)
 
 
+def gains_table(design) -> Table:
+    """Each controller's designed gains and its linear loop's margins (docs/control.md)."""
+    from maglevkit.experiments.paper import LABELS
+
+    rows = []
+    for name, loop in design.loops.items():
+        gains = "; ".join(f"{k} = {float(v):.4g} {u}".rstrip() for k, (v, u) in loop.gains.items())
+        m = loop.margins
+        rows.append(
+            (
+                LABELS.get(name, name),
+                gains,
+                f"x{m.gain_lower:.3g} down, x{m.gain_upper:.3g} up",
+                f"{m.phase:.3g} deg at {m.crossover:.3g} rad/s",
+            )
+        )
+    return Table(
+        ("controller", "gains", "gain margin", "phase margin"),
+        tuple(rows),
+        f"Controller gains, designed by maglevkit.control.design at z0 = {design.z0 * 1e3:g} mm "
+        "on the sampled-data linear loop (docs/control.md)",
+    )
+
+
 def range_table(repro) -> Table:
     """The operating range per controller, and the set-points held."""
     from maglevkit.experiments.paper import LABELS
@@ -408,6 +440,8 @@ def build_document(
     args: argparse.Namespace,
 ) -> Document:
     """The report: claims first, then each experiment, the sensitivity study, the parameters."""
+    from maglevkit.experiments import paper
+
     command = (
         "maglev reproduce"
         + (" --quick" if args.quick else "")
@@ -458,6 +492,7 @@ def build_document(
                 (),
                 (
                     Table(("choice", "value"), plan_rows, "Experiment plan"),
+                    gains_table(paper.design(repro.rig)),
                     rig_table(repro.rig, "Rig"),
                 ),
             ),

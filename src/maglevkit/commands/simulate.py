@@ -129,9 +129,8 @@ def run(args: argparse.Namespace) -> int:
     data_path = traj.save(out / f"{stem}.{args.format}")
     label = f"{LABELS[args.controller]}, {setpoint:g} mm"
     runs = [(label, traj)]
-    png, csv = F.write_figure(
-        out / f"{stem}-plot.png", [F.position_panel(label, runs, measured=True), F.current_panel(runs)]
-    )
+    panels = [F.position_panel(label, runs, measured=True), F.current_panel(runs)]
+    png, csv = F.write_figure(out / f"{stem}-plot.png", panels)
     rows = metrics_rows("simulate", LABELS[args.controller], [f"{setpoint:g} mm"], traj)
     print(table_markdown(metrics_table(rows)))
     print(f"outcome: {traj.outcome[0]}")

@@ -451,6 +451,12 @@ class Recovery:
     deviation: float
     iae: float
 
+    def describe(self) -> str:
+        """``"back within x mm"`` while levitating, else ``"lost levitation"``."""
+        if not self.levitating:
+            return "lost levitation"
+        return f"final |z - z_before| {_fmt(self.deviation * 1e3)} mm"
+
     def rejected(self, band: float) -> bool:
         """Levitating and back inside ``band`` (m) by the end."""
         return self.levitating and np.isfinite(self.deviation) and self.deviation <= band
@@ -480,9 +486,7 @@ def disturbance(tdc: Recovery, mpd: Recovery, band: float = REJECT_BAND) -> Clai
     return Claim(
         "disturbance",
         STATEMENTS["disturbance"],
-        f"final deviation TDC {_fmt(tdc.deviation * 1e3)} mm "
-        f"({'levitating' if tdc.levitating else 'lost'}), modified PD "
-        f"{_fmt(mpd.deviation * 1e3)} mm ({'levitating' if mpd.levitating else 'lost'})",
+        f"TDC {tdc.describe()}; modified PD {mpd.describe()}",
         checks,
     )
 
