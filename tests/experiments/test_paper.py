@@ -1,0 +1,103 @@
+"""The section-4 experiments: hold rule, recovery, batching, and the settling-time cross-check."""
+
+import numpy as np
+import pytest
+
+from maglevkit.experiments import paper
+from maglevkit.plant import Rig
+from maglevkit.sim import Metrics, Trajectory
+
+TS = 1e-3
+
+
+def _traj(z, outcome, r=None):
+    """A trajectory of n runs on a 1 ms grid from positions z (n, T), in m."""
+    z = np.atleast_2d(np.asarray(z, float))
+    n, t_len = z.shape
+    t = np.arange(t_len) * TS
+    r = np.full_like(z, 1e-3) if r is None else r
+    final = z[:, t >= t[-1] - 0.2 + 1e-12].mean(axis=1)
+    nan = np.full(n, np.nan)
+    metrics = Metrics(nan, nan, r[:, -1] - final, nan, nan, final)
+    zeros = np.zeros_like(z)
+    channels = {"z": z, "y": z, "v": zeros, "i": zeros, "u": zeros, "q": zeros, "r": r}
+    return Trajectory(t, channels, outcome, np.full(n, t[-1]), metrics, TS, 0.5)
+
+
+def test_hold_rule_flips_on_band_and_outcome():
+    t = np.arange(4001) * TS
+    steady = np.where(t < 0.5, 0.0, 1e-3)
+    ripple = 0.08e-3 * np.sin(2 * np.pi * 5 * t)
+    rule = paper.HoldRule(settle=2.0, band=0.1e-3)
+    traj = _traj(
+        [steady + ripple, steady + 2 * ripple, steady, steady],
+        ["levitating", "levitating", "saturated", "levitating"],
+    )
+    # a late excursion (after settle) of run 3 breaks the band
+    traj.z[3, 3500] += 0.2e-3
+    assert rule.held(traj, 0.5).tolist() == [True, False, False, False]
+    # the same excursion before the window does not count
+    early = _traj([steady], ["levitating"])
+    early.z[0, 1000] += 0.5e-3
+    assert rule.held(early, 0.5).tolist() == [True]
+    assert "0.1 mm" in rule.describe()
+
+
+def test_recovery_measures_return_to_the_position_before():
+    t = np.arange(10001) * TS
+    z = np.full(t.size, 1.5e-3)
+    back = z.copy()
+    back[5000:5200] -= 1e-3
+    off = z.copy()
+    off[5000:] -= 0.3e-3
+    traj = _traj([back], ["levitating"])
+    rec = paper.recovery(traj, 5.0, 1.0)
+    assert rec.levitating and rec.deviation == pytest.approx(0.0, abs=1e-12)
+    assert rec.iae == pytest.approx(0.2 * 1e-3, rel=1e-2)
+    rec_off = paper.recovery(_traj([off], ["levitating"]), 5.0, 1.0)
+    assert rec_off.deviation == pytest.approx(0.3e-3)
+    assert not paper.recovery(_traj([back], ["fell"]), 5.0, 1.0).levitating
+
+
+def test_plan_checks_and_rows():
+    with pytest.raises(ValueError, match="sweep_setpoints"):
+        paper.Plan(sweep_setpoints=(1e-3,))
+    with pytest.raises(ValueError, match="event_time"):
+        paper.Plan(event_time=20.0)
+    plan = paper.Plan()
+    sweep = np.asarray(plan.sweep_setpoints)
+    assert sweep[0] == pytest.approx(0.6e-3) and sweep[-1] == pytest.approx(2.6e-3)
+    assert np.diff(sweep).max() <= 0.1e-3 + 1e-12
+    assert dict(plan.to_rows())["measurement spike (paper's Fig. 12)"] == "3 mm, one sample"
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return Rig.paper()
+
+
+def test_sweep_is_one_batch_call_per_controller(rig, monkeypatch):
+    import maglevkit.sim as sim
+
+    calls = []
+    real = sim.simulate
+
+    def counting(*args, **kwargs):
+        calls.append(args[2].batch_size)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sim, "simulate", counting)
+    plan = paper.Plan.quick()
+    s = paper.sweep(rig, "pd", plan)
+    assert calls == [len(plan.sweep_setpoints)]
+    assert s.held.shape == s.setpoints.shape == s.outcome.shape
+    assert s.range.empty or s.range.low <= 1e-3 <= s.range.high
+
+
+def test_settling_time_agrees_with_step_info(rig):
+    steps = paper.step_responses(rig, "pd", paper.Plan.quick())
+    held = steps.held
+    assert held.any()
+    np.testing.assert_allclose(
+        steps.settling_step_info[held], steps.traj.metrics.settling_time[held], atol=1.5 * TS
+    )
