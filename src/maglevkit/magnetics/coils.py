@@ -239,7 +239,8 @@ class SquareSolenoid:
         starts, ends = self._segments
         direction = np.argmax(np.abs(ends - starts), axis=1)
         return sum(
-            _axis_group_inductance(starts[direction == axis], ends[direction == axis], axis,
-                                   self.wire_gmr)
+            _axis_group_inductance(
+                starts[direction == axis], ends[direction == axis], axis, self.wire_gmr
+            )
             for axis in (0, 1)
         )

@@ -168,9 +168,7 @@ class CylinderMagnet:
         xy = np.concatenate(xy)
         area = np.concatenate([np.atleast_1d(a) for a in area])
         z = -0.5 * self.height + (np.arange(n_z) + 0.5) * dz
-        local = np.column_stack(
-            [np.tile(xy, (n_z, 1)), np.repeat(z, xy.shape[0])]
-        )
+        local = np.column_stack([np.tile(xy, (n_z, 1)), np.repeat(z, xy.shape[0])])
         rot = _rotation_from_z(np.asarray(self.axis))
         offsets = local @ rot.T
         weights = np.tile(area, n_z) * dz * self.magnetization

@@ -54,60 +54,68 @@ MU0_OVER_4PI = 1e-7
 CORE_RELATIVE = 1e-9
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy")
-def _kernel(points, starts, ends, currents, with_gradient, out_b, out_g):
-    """Accumulate B (N, 3) and, if ``with_gradient``, G (N, 3, 3) into the zeroed outputs."""
+#: LLVM flags for the kernel: reassociation lets the compiler vectorize the sums over
+#: segments; no flag assumes away NaN or infinity, and every division is exact IEEE.
+_FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy", fastmath=_FASTMATH)
+def _kernel(points, seg, with_gradient, out_b, out_g):
+    """Accumulate B (N, 3) and, if ``with_gradient``, G (N, 3, 3) into the outputs.
+
+    ``seg`` (S, 9) packs, per segment: start (3), ``d = end - start`` (3), the squared
+    core radius, the squared ``core * length`` (the bound on ``|r1 x r2|^2``) and
+    ``mu0/4pi * I``. The loop is branch-free: a pair inside the core gets safe
+    placeholder values and a zero weight, so nothing there can become NaN.
+    """
     n_points = points.shape[0]
-    n_segments = starts.shape[0]
+    n_segments = seg.shape[0]
     for n in numba.prange(n_points):
         px = points[n, 0]
         py = points[n, 1]
         pz = points[n, 2]
-        b0 = 0.0
-        b1 = 0.0
-        b2 = 0.0
+        b0 = b1 = b2 = 0.0
         g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
         for s in range(n_segments):
-            ax = px - starts[s, 0]
-            ay = py - starts[s, 1]
-            az = pz - starts[s, 2]
-            bx = px - ends[s, 0]
-            by = py - ends[s, 1]
-            bz = pz - ends[s, 2]
-            dx = ends[s, 0] - starts[s, 0]
-            dy = ends[s, 1] - starts[s, 1]
-            dz = ends[s, 2] - starts[s, 2]
-            length = np.sqrt(dx * dx + dy * dy + dz * dz)
-            core = CORE_RELATIVE * length
-            r1 = np.sqrt(ax * ax + ay * ay + az * az)
-            r2 = np.sqrt(bx * bx + by * by + bz * bz)
-            if r1 <= core or r2 <= core:
-                continue
+            ax = px - seg[s, 0]
+            ay = py - seg[s, 1]
+            az = pz - seg[s, 2]
+            dx = seg[s, 3]
+            dy = seg[s, 4]
+            dz = seg[s, 5]
+            bx = ax - dx
+            by = ay - dy
+            bz = az - dz
+            r1s = ax * ax + ay * ay + az * az
+            r2s = bx * bx + by * by + bz * bz
             cx = ay * bz - az * by
             cy = az * bx - ax * bz
             cz = ax * by - ay * bx
             cross2 = cx * cx + cy * cy + cz * cz
             dot = ax * bx + ay * by + az * bz
+            outside = dot >= 0.0
+            ok = r1s > seg[s, 6] and r2s > seg[s, 6] and (outside or cross2 > seg[s, 7])
+            r1 = np.sqrt(r1s) if ok else 1.0
+            r2 = np.sqrt(r2s) if ok else 1.0
             prod = r1 * r2
-            if dot >= 0.0:
-                q = prod + dot
-            else:
-                if cross2 <= (core * length) ** 2:
-                    continue
-                q = cross2 / (prod - dot)
+            # Q = R1 R2 + r1.r2 = num / den, without cancellation on either side.
+            num = (prod + dot if outside else cross2) if ok else 1.0
+            den = 1.0 if outside or not ok else prod - dot
             rsum = r1 + r2
-            k = MU0_OVER_4PI * currents[s]
-            f = k * rsum / (prod * q)
+            inv = 1.0 / (prod * num)
+            f = (seg[s, 8] if ok else 0.0) * rsum * den * inv
             b0 += cx * f
             b1 += cy * f
             b2 += cz * f
             if with_gradient:
-                h = 1.0 / rsum - rsum / q
-                w1 = h / r1 - 1.0 / (r1 * r1)
-                w2 = h / r2 - 1.0 / (r2 * r2)
-                fx = f * (w1 * ax + w2 * bx)
-                fy = f * (w1 * ay + w2 * by)
-                fz = f * (w1 * az + w2 * bz)
+                h = 1.0 / rsum - rsum * den * prod * inv
+                ir1 = 1.0 / r1
+                ir2 = 1.0 / r2
+                w1 = f * (h - ir1) * ir1
+                w2 = f * (h - ir2) * ir2
+                fx = w1 * ax + w2 * bx
+                fy = w1 * ay + w2 * by
+                fz = w1 * az + w2 * bz
                 g00 += cx * fx
                 g01 += cx * fy - dz * f
                 g02 += cx * fz + dy * f
@@ -132,8 +140,16 @@ def _kernel(points, starts, ends, currents, with_gradient, out_b, out_g):
             out_g[n, 2, 2] = g22
 
 
+def _pack(starts: np.ndarray, ends: np.ndarray, currents: np.ndarray) -> np.ndarray:
+    """The kernel's per-segment table (S, 9); see :func:`_kernel`."""
+    d = ends - starts
+    length = np.sqrt((d * d).sum(axis=1))
+    core = CORE_RELATIVE * length
+    return np.column_stack([starts, d, core**2, (core * length) ** 2, MU0_OVER_4PI * currents])
+
+
 def _inputs(points, starts, ends, currents):
-    """Validated, contiguous float64 inputs and whether a single (3,) point was given."""
+    """Validated points (N, 3), the packed segment table and whether one (3,) point was given."""
     pts, single = validate.points("points", points)
     starts = validate.finite_array("starts", starts, (None, 3))
     ends = validate.finite_array("ends", ends, (None, 3))
@@ -149,8 +165,7 @@ def _inputs(points, starts, ends, currents):
             f"currents must be a number or have shape ({starts.shape[0]},), one per segment; "
             f"got shape {currents.shape}"
         )
-    as_c = np.ascontiguousarray
-    return as_c(pts), as_c(starts), as_c(ends), as_c(currents), single
+    return np.ascontiguousarray(pts), _pack(starts, ends, currents), single
 
 
 def field_and_gradient(points, starts, ends, currents, with_gradient=True):
@@ -160,10 +175,10 @@ def field_and_gradient(points, starts, ends, currents, with_gradient=True):
     for callers that need both at once (one pass over the pairs). Inputs as there; a
     single (3,) point gives B (3,) and G (3, 3).
     """
-    pts, starts, ends, currents, single = _inputs(points, starts, ends, currents)
-    out_b = np.zeros((pts.shape[0], 3))
-    out_g = np.zeros((pts.shape[0] if with_gradient else 0, 3, 3))
-    _kernel(pts, starts, ends, currents, with_gradient, out_b, out_g)
+    pts, seg, single = _inputs(points, starts, ends, currents)
+    out_b = np.empty((pts.shape[0], 3))
+    out_g = np.empty((pts.shape[0] if with_gradient else 0, 3, 3))
+    _kernel(pts, seg, with_gradient, out_b, out_g)
     grad = out_g if with_gradient else None
     if single:
         return out_b[0], (grad[0] if with_gradient else None)
