@@ -113,6 +113,7 @@ def _hold(out, k, j):
 
 @njit
 def _finite_or(x, fallback):
+    """``x`` if it is finite, else ``fallback``."""
     return x if np.isfinite(x) else fallback
 
 
@@ -142,7 +143,43 @@ def _loop(
     out,
     stop,
 ):
-    """The time loop of every run of a chunk; fills ``out`` (C, m, T) and ``stop`` (m,)."""
+    """The time loop of every run of a chunk of m runs (module docstring, steps 1-5).
+
+    Parameters
+    ----------
+    control : numba dispatcher
+        The controller's kernel ``u = control(p, s, y, r)``.
+    P : ndarray (1, n_p) or (m, n_p)
+        Controller parameters, shared or per run.
+    S : ndarray (m, n_s)
+        Controller states after ``reset``; updated in place.
+    slots : ndarray (2,) or (0,) of int64
+        State columns of the reference model's position and velocity, if any.
+    sp, ap, pp : ndarray
+        The rig's packed sensor, actuator and plant vectors.
+    current_mode : bool
+        True for a current source (``i = q`` at each sample).
+    z_lo, z_hi : float
+        The stops, m.
+    ts : float
+        Sampling period, s.
+    substeps : int
+        RK4 steps per sample interval.
+    k_start, delay : int
+        First controlled sample; samples of computation delay.
+    ref, mass : ndarray (1, T) or (m, T)
+        Reference, m, and added mass, kg, per sample (interval).
+    spike, force : ndarray (1, T)
+        Measurement spike, m, and external force, N, per sample (interval).
+    noise : ndarray (1, T) or (m, T)
+        Sensor noise, V, per sample.
+    max_speed, max_current : float
+        Divergence bounds, m/s and A.
+    out : ndarray (len(CHANNELS), m, T)
+        Filled with the channels, in :data:`CHANNELS` order.
+    stop : ndarray (m,) of int64
+        Filled with the sample at which each run stopped integrating (T if it did not).
+    """
     m = S.shape[0]
     n_t = out.shape[2]
     h = ts / substeps
@@ -259,6 +296,7 @@ def _classify(
 
 
 def _batch_size(scenario: Scenario, controller: Any) -> int:
+    """The batch size n that the scenario's and the controller's sizes (1 or n) agree on."""
     sizes = {"scenario": scenario.batch_size, "controller": controller.batch_size}
     n = max(sizes.values())
     for name, size in sizes.items():
@@ -268,6 +306,7 @@ def _batch_size(scenario: Scenario, controller: Any) -> int:
 
 
 def _check_levels(scenario: Scenario, stops: tuple[float, float]) -> None:
+    """Every reference level of the scenario must lie within the stops, m."""
     lo, hi = stops
     named = [("setpoint", np.asarray(scenario.setpoint))]
     named += [(f"steps[{k}]", np.array(v)) for k, (_, v) in enumerate(scenario.steps)]
@@ -282,6 +321,7 @@ def _check_levels(scenario: Scenario, stops: tuple[float, float]) -> None:
 
 
 def _save_channels(save: Save | tuple | list | None, controller: Any) -> tuple[Save, tuple]:
+    """The checked :class:`Save` and the channel names it keeps for this controller."""
     if not isinstance(save, Save):
         save = Save() if save is None else Save(channels=tuple(save))
     has_model = len(controller.reference_slots) == 2
