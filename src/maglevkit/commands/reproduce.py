@@ -186,7 +186,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     Returns
     -------
     dict of str to list of FigureRef
-        Keyed ``steps``, ``range``, ``disturbance``, ``mass``, ``sensitivity``.
+        Keyed ``steps``, ``range``, ``disturbance``, ``mass``, ``sensitivity``, ``force``.
     """
     from maglevkit.experiments.paper import LABELS
     from maglevkit.report import figures as F
@@ -198,7 +198,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
         )
 
     refs: dict[str, list[FigureRef]] = {
-        k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity")
+        k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity", "force")
     }
     numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11", "tdc-fd": "Fig. 11 (alt.)"}
     for name, s in repro.steps.items():
@@ -265,6 +265,21 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     ]
     refs["sensitivity"].append(
         put("sensitivity", panels, "", "Operating range under each rung of the assumption ladder")
+    )
+    f = repro.force
+    force_panel = F.Panel(
+        f"Fig. 5: force on the magnet at {f.current:g} A",
+        "gap h - z (mm)",
+        "force (N)",
+        (
+            F.Series("theoretical, eq. (2)", f.gap * F.MM, f.theory),
+            F.Series("experimental, eq. (3)", f.gap * F.MM, f.experiment, "--"),
+        ),
+    )
+    refs["force"].append(
+        put(
+            "force-laws", [force_panel], "", "The two force laws the simulator's rig holds (Fig. 5)"
+        )
     )
     return refs
 
@@ -486,7 +501,12 @@ def build_document(
                 (sensitivity_table(repro.sensitivity),),
                 tuple(figures["sensitivity"]),
             ),
-            Section("Section 2: forces (Figs. 2-5)", (), (), tuple(forces)),
+            Section(
+                "Section 2: forces (Figs. 2-5)",
+                (),
+                (),
+                tuple(figures["force"] + forces),
+            ),
             Section(
                 "Parameters used",
                 (),

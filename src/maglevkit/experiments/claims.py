@@ -271,7 +271,7 @@ SETTLING_PARTIAL_TOL = 0.5
 #: How close (m) a simulated range edge must be to the paper's to reproduce it.
 EDGE_TOL = 0.15e-3
 #: The smallest error (m) that counts as "a steady-state error" (claims 2 and 5); about
-#: five A/D steps of the default Hall sensor's position reading.
+#: fifteen A/D steps of the default Hall sensor's position reading near 1.5 mm.
 SSE_FLOOR = 0.05e-3
 
 

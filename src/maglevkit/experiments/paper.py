@@ -534,6 +534,41 @@ def load_run(rig, name: str, plan: Plan, kind: str = "start") -> LoadRun:
     return LoadRun(name, kind, traj, load)
 
 
+@dataclass(frozen=True)
+class ForceComparison:
+    """Fig. 5: the theoretical force (eq. 2) beside the experimental law (eq. 3).
+
+    Attributes
+    ----------
+    gap : ndarray, shape (n,)
+        Gap between the magnet's top and the solenoid's bottom, m.
+    theory, experiment : ndarray, shape (n,)
+        Upward force on the magnet at ``current``, N: the rig's theoretical law
+        (tabulated from the Biot-Savart magnetics, ``force.law = "theoretical"``) and its
+        experimental law, eq. (3).
+    current : float
+        A.
+    """
+
+    gap: np.ndarray
+    theory: np.ndarray
+    experiment: np.ndarray
+    current: float
+
+
+def force_comparison(rig, current: float = 0.5, points: int = 51) -> ForceComparison:
+    """The two force laws of ``rig`` on the axis, over gaps from 0 to ``rig.h`` (Fig. 5, 0.5 A)."""
+    z = np.linspace(0.0, rig.h, points)
+    theoretical = rig.with_(**{"force.law": "theoretical"})
+    experimental = rig.with_(**{"force.law": "experimental"})
+    return ForceComparison(
+        rig.h - z,
+        np.asarray(theoretical.force_law.force(z, current), dtype=float),
+        np.asarray(experimental.force_law.force(z, current), dtype=float),
+        current,
+    )
+
+
 # --------------------------------------------------------------------------------------
 # Everything, and the claims
 # --------------------------------------------------------------------------------------
@@ -556,9 +591,8 @@ class Reproduction:
         Fig. 12 per (controller, kind), kind ``spike`` or ``impulse``.
     loads : dict of (str, str) to LoadRun
         Fig. 13 per (controller, kind), kind ``start`` or ``step``.
-    force : Any
-        Fig. 5's data (theoretical and experimental force against the gap), from
-        :mod:`maglevkit.experiments.section2`.
+    force : ForceComparison
+        Fig. 5's two force laws, as the simulator's rig holds them.
     sensitivity : list of sensitivity.Row
     claims : tuple of Claim
         In :data:`~maglevkit.experiments.claims.CLAIM_IDS` order.
@@ -570,7 +604,7 @@ class Reproduction:
     sweeps: dict[str, Sweep]
     disturbances: dict[tuple[str, str], DisturbanceRun]
     loads: dict[tuple[str, str], LoadRun]
-    force: Any
+    force: ForceComparison
     sensitivity: list
     claims: tuple
 
@@ -650,7 +684,7 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
     -------
     Reproduction
     """
-    from maglevkit.experiments import section2, sensitivity
+    from maglevkit.experiments import sensitivity
 
     rig = load_rig() if rig is None else rig
     plan = Plan() if plan is None else plan
@@ -675,7 +709,7 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         for kind in ("start", "step"):
             loads[name, kind] = load_run(rig, name, plan, kind)
         done(f"disturbance and added mass: {LABELS[name]}")
-    force = section2.fig5()
+    force = force_comparison(rig)
     done("Fig. 5 force comparison")
     study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress)
     judged = paper_claims(steps, sweeps, disturbances, loads, force.theory, force.experiment, plan)

@@ -65,6 +65,18 @@ VARIANTS: tuple[Variant, ...] = (
         {**_QUIET_HALL, **_IDEAL_ACTUATOR},
     ),
     Variant(
+        "hall-cubic",
+        "Hall sensor calibrated by a cubic over 0.5-4 mm instead of a line over 1-2 mm, "
+        "no noise, no quantization; ideal current source",
+        {
+            **_QUIET_HALL,
+            **_IDEAL_ACTUATOR,
+            "sensor.calibration.z_min": 0.5e-3,
+            "sensor.calibration.z_max": 4.0e-3,
+            "sensor.calibration.degree": 3,
+        },
+    ),
+    Variant(
         "hall+quant",
         "Hall sensor with 12-bit A/D and D/A, no noise; ideal current source",
         {"sensor.noise_std": 0.0, **_IDEAL_ACTUATOR, "dac.quantize": True},
