@@ -1,0 +1,1 @@
+"""The paper's figures and claims, as functions that return data (SI units)."""

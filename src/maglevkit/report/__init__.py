@@ -1,0 +1,1 @@
+"""Figures, tables and reports from the experiments' data; no physics lives here."""
