@@ -180,6 +180,10 @@ def _mm(x: float) -> str:
     return f"{x * 1e3:g} mm"
 
 
+#: How the trajectory figures draw their curves (their captions say it).
+LINES = "Solid: true position; dashed, same colour: the set-point or reference model it follows"
+
+
 def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]:
     """Write every section-4 figure (PNG + CSV) into ``folder``; refs relative to ``root``.
 
@@ -191,8 +195,8 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     from maglevkit.experiments.paper import LABELS
     from maglevkit.report import figures as F
 
-    def put(name: str, panels, title: str, caption: str) -> FigureRef:
-        png, csv = F.write_figure(folder / f"{name}.png", panels, title)
+    def put(name: str, panels, caption: str) -> FigureRef:
+        png, csv = F.write_figure(folder / f"{name}.png", panels)
         return FigureRef(
             png.relative_to(root).as_posix(), caption, csv.relative_to(root).as_posix()
         )
@@ -208,8 +212,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
             put(
                 f"steps-{name}",
                 [F.position_panel(title, runs), F.current_panel(runs)],
-                "",
-                f"{title} (true position; dashed: what the controller follows)",
+                f"{title}. {LINES}",
             )
         )
     rows = [(LABELS[n], s.setpoints, s.held) for n, s in repro.sweeps.items()]
@@ -224,7 +227,6 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
                 F.range_panel("operating range", rows),
                 F.error_panel("steady-state error where held", errors),
             ],
-            "",
             "Set-points held (circles) and not held (crosses) per controller, and the "
             "steady-state error where held",
         )
@@ -240,8 +242,8 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
             put(
                 f"disturbance-{kind}",
                 [F.position_panel(title, runs, measured=kind == "spike"), F.current_panel(runs)],
-                "",
-                title,
+                f"{title}. {LINES}"
+                + ("; dotted: the measured position" if kind == "spike" else ""),
             )
         )
     cases = {"start": "added mass from the start", "step": "added mass as a step"}
@@ -251,7 +253,11 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
         ]
         title = f"Fig. 13: {what} ({repro.plan.added_mass * 1e3:g} g)"
         refs["mass"].append(
-            put(f"mass-{kind}", [F.position_panel(title, runs), F.current_panel(runs)], "", title)
+            put(
+                f"mass-{kind}",
+                [F.position_panel(title, runs), F.current_panel(runs)],
+                f"{title}. {LINES}",
+            )
         )
     panels = [
         F.range_panel(
@@ -264,7 +270,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
         for name in repro.sweeps
     ]
     refs["sensitivity"].append(
-        put("sensitivity", panels, "", "Operating range under each rung of the assumption ladder")
+        put("sensitivity", panels, "Operating range under each rung of the assumption ladder")
     )
     f = repro.force
     force_panel = F.Panel(
@@ -277,9 +283,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
         ),
     )
     refs["force"].append(
-        put(
-            "force-laws", [force_panel], "", "The two force laws the simulator's rig holds (Fig. 5)"
-        )
+        put("force-laws", [force_panel], "The two force laws the simulator's rig holds (Fig. 5)")
     )
     return refs
 

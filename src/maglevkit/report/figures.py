@@ -32,12 +32,18 @@ class Series:
         The points, in the units of the panel's axis labels.
     style : str
         A Matplotlib format string, e.g. ``"-"``, ``"--"``, ``"o"``.
+    color : str, optional
+        A Matplotlib colour (e.g. ``"C1"``); default: the next in the cycle.
+    legend : bool
+        Whether the legend lists it (the CSV always does).
     """
 
     label: str
     x: Sequence[float] | np.ndarray
     y: Sequence[float] | np.ndarray
     style: str = "-"
+    color: str | None = None
+    legend: bool = True
 
 
 @dataclass(frozen=True)
@@ -92,7 +98,9 @@ def write_figure(
     axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
     for ax, panel in zip(axes, panels, strict=True):
         for s in panel.series:
-            ax.plot(np.asarray(s.x, float), np.asarray(s.y, float), s.style, label=s.label)
+            colour = {} if s.color is None else {"color": s.color}
+            label = s.label if s.legend else f"_{s.label}"
+            ax.plot(np.asarray(s.x, float), np.asarray(s.y, float), s.style, label=label, **colour)
         ax.set_title(panel.title)
         ax.set_xlabel(panel.xlabel)
         ax.set_ylabel(panel.ylabel)
@@ -145,7 +153,9 @@ MM = 1e3  # m -> mm, for axis values
 
 
 def position_panel(title: str, runs: Sequence[tuple[str, object]], measured: bool = False) -> Panel:
-    """True position of each run, with its reference model (or reference) dashed.
+    """True position of each run (solid), what its controller follows (dashed), in its colour.
+
+    The legend names the runs; the dashed (and dotted) curves share their run's colour.
 
     Parameters
     ----------
@@ -156,24 +166,27 @@ def position_panel(title: str, runs: Sequence[tuple[str, object]], measured: boo
         Also draw the measured position (dotted), e.g. to show a spike.
     """
     series = []
-    for label, traj in runs:
-        t = traj.time
-        series.append(Series(label, t, traj.z[0] * MM))
+    for k, (label, traj) in enumerate(runs):
+        t, color = traj.time, f"C{k % 10}"
+        series.append(Series(label, t, traj.z[0] * MM, color=color))
         if measured:
-            series.append(Series(f"{label}: measured", t, traj.y[0] * MM, ":"))
+            series.append(Series(f"{label}: measured", t, traj.y[0] * MM, ":", color, False))
         ref = "xm" if "xm" in traj.channels else "r"
         what = "reference model" if ref == "xm" else "set-point"
-        series.append(Series(f"{label}: {what}", t, getattr(traj, ref)[0] * MM, "--"))
+        series.append(Series(f"{label}: {what}", t, getattr(traj, ref)[0] * MM, "--", color, False))
     return Panel(title, "time (s)", "position z (mm)", tuple(series))
 
 
 def current_panel(runs: Sequence[tuple[str, object]]) -> Panel:
-    """Coil current of run 0 of each trajectory."""
+    """Coil current of run 0 of each trajectory, in the colours of :func:`position_panel`."""
     return Panel(
         "coil current",
         "time (s)",
         "current (A)",
-        tuple(Series(label, traj.time, traj.i[0]) for label, traj in runs),
+        tuple(
+            Series(label, traj.time, traj.i[0], color=f"C{k % 10}")
+            for k, (label, traj) in enumerate(runs)
+        ),
     )
 
 
