@@ -59,15 +59,14 @@ def run(args: argparse.Namespace) -> int:
 
     rig = paper.load_rig(args.rig)
     plan = paper.Plan.quick() if args.quick else paper.Plan()
-    progress = Progress(paper.steps_total(plan) + 1)
+    progress = Progress(paper.steps_total(plan))
     t0 = time.perf_counter()
     repro = paper.reproduce(rig, plan, progress)
-    forces = section2_figures(Path(args.out) / "forces")
-    progress.step("section 2 figures")
     elapsed = time.perf_counter() - t0
 
     out = Path(args.out)
     figures = write_figures(repro, out / "figures", out)
+    forces = section2_figures(repro.section2, out / "forces", out)
     doc = build_document(repro, figures, forces, elapsed, args)
     data = claims_json(repro, elapsed, args)
     write_text(out / "claims.json", json.dumps(data, indent=2) + "\n")
@@ -190,7 +189,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     Returns
     -------
     dict of str to list of FigureRef
-        Keyed ``steps``, ``range``, ``disturbance``, ``mass``, ``sensitivity``, ``force``.
+        Keyed ``steps``, ``range``, ``disturbance``, ``mass``, ``sensitivity``.
     """
     from maglevkit.experiments.paper import LABELS
     from maglevkit.report import figures as F
@@ -202,7 +201,7 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
         )
 
     refs: dict[str, list[FigureRef]] = {
-        k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity", "force")
+        k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity")
     }
     numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11", "tdc-fd": "Fig. 11 (alt.)"}
     for name, s in repro.steps.items():
@@ -272,39 +271,45 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     refs["sensitivity"].append(
         put("sensitivity", panels, "Operating range under each rung of the assumption ladder")
     )
-    f = repro.force
-    force_panel = F.Panel(
-        f"Fig. 5: force on the magnet at {f.current:g} A",
-        "gap h - z (mm)",
-        "force (N)",
-        (
-            F.Series("theoretical, eq. (2)", f.gap * F.MM, f.theory),
-            F.Series("experimental, eq. (3)", f.gap * F.MM, f.experiment, "--"),
-        ),
-    )
-    refs["force"].append(
-        put("force-laws", [force_panel], "The two force laws the simulator's rig holds (Fig. 5)")
-    )
     return refs
 
 
-def section2_figures(folder: Path) -> list[FigureRef]:
-    """Section 2's figures (Figs. 2-5), written by :mod:`maglevkit.report.section2_plots`.
+#: Section 2's figures: file stem -> (title, name of the writer in
+#: :mod:`maglevkit.report.section2_plots`), as ``maglev forces`` writes them.
+SECTION2 = {
+    "fig2a_levitation": ("Fig. 2a: levitation force at x = y = 0", "write_line_figure"),
+    "fig2b_stabilizing": (
+        "Fig. 2b: stabilizing force at y = 0, top face z = -14.5 mm",
+        "write_line_figure",
+    ),
+    "fig3_map_z_moment": ("Fig. 3", "write_map_figure"),
+    "fig4_map_x_moment": ("Fig. 4", "write_map_figure"),
+    "fig5_theory_vs_eq3": (
+        "Fig. 5: theoretical and experimental force",
+        "write_comparison_figure",
+    ),
+}
 
-    Returns refs relative to ``folder``'s parent (the report's directory).
+
+def section2_figures(data: dict, folder: Path, root: Path) -> list[FigureRef]:
+    """Write section 2's figures (PNG + CSV) into ``folder``; refs relative to ``root``.
+
+    ``data`` is :attr:`Reproduction.section2`; the drawing is
+    :mod:`maglevkit.report.section2_plots`'.
     """
     from maglevkit.report import section2_plots
 
-    written = section2_plots.write_all(folder)
-    root = folder.parent
-    return [
-        FigureRef(
-            Path(png).relative_to(root).as_posix(),
-            caption,
-            Path(png).with_suffix(".csv").relative_to(root).as_posix(),
+    refs = []
+    for stem, (title, writer) in SECTION2.items():
+        png, csv = getattr(section2_plots, writer)(data[stem], folder, stem, title)
+        refs.append(
+            FigureRef(
+                Path(png).relative_to(root).as_posix(),
+                title,
+                Path(csv).relative_to(root).as_posix(),
+            )
         )
-        for png, caption in written
-    ]
+    return refs
 
 
 # --------------------------------------------------------------------------------------
@@ -509,7 +514,7 @@ def build_document(
                 "Section 2: forces (Figs. 2-5)",
                 (),
                 (),
-                tuple(figures["force"] + forces),
+                tuple(forces),
             ),
             Section(
                 "Parameters used",

@@ -534,39 +534,23 @@ def load_run(rig, name: str, plan: Plan, kind: str = "start") -> LoadRun:
     return LoadRun(name, kind, traj, load)
 
 
-@dataclass(frozen=True)
-class ForceComparison:
-    """Fig. 5: the theoretical force (eq. 2) beside the experimental law (eq. 3).
+def section2_data(rig, current: float = 0.5) -> dict[str, Any]:
+    """Section 2's figures as data, from :mod:`maglevkit.experiments.section2`.
 
-    Attributes
-    ----------
-    gap : ndarray, shape (n,)
-        Gap between the magnet's top and the solenoid's bottom, m.
-    theory, experiment : ndarray, shape (n,)
-        Upward force on the magnet at ``current``, N: the rig's theoretical law
-        (tabulated from the Biot-Savart magnetics, ``force.law = "theoretical"``) and its
-        experimental law, eq. (3).
-    current : float
-        A.
+    Keys are the figures' file stems (those of ``maglev forces``): ``fig2a_levitation``,
+    ``fig2b_stabilizing``, ``fig3_map_z_moment``, ``fig4_map_x_moment`` and
+    ``fig5_theory_vs_eq3`` (eq. 2 on the axis against ``rig``'s eq. 3), at ``current`` A
+    (the paper's 0.5 A).
     """
+    from maglevkit.experiments import section2
 
-    gap: np.ndarray
-    theory: np.ndarray
-    experiment: np.ndarray
-    current: float
-
-
-def force_comparison(rig, current: float = 0.5, points: int = 51) -> ForceComparison:
-    """The two force laws of ``rig`` on the axis, over gaps from 0 to ``rig.h`` (Fig. 5, 0.5 A)."""
-    z = np.linspace(0.0, rig.h, points)
-    theoretical = rig.with_(**{"force.law": "theoretical"})
-    experimental = rig.with_(**{"force.law": "experimental"})
-    return ForceComparison(
-        rig.h - z,
-        np.asarray(theoretical.force_law.force(z, current), dtype=float),
-        np.asarray(experimental.force_law.force(z, current), dtype=float),
-        current,
-    )
+    return {
+        "fig2a_levitation": section2.fig2a_levitation(current),
+        "fig2b_stabilizing": section2.fig2b_stabilizing(current),
+        "fig3_map_z_moment": section2.fig3_map(current),
+        "fig4_map_x_moment": section2.fig4_map(current),
+        "fig5_theory_vs_eq3": section2.fig5_comparison(current, rig=rig),
+    }
 
 
 # --------------------------------------------------------------------------------------
@@ -591,8 +575,9 @@ class Reproduction:
         Fig. 12 per (controller, kind), kind ``spike`` or ``impulse``.
     loads : dict of (str, str) to LoadRun
         Fig. 13 per (controller, kind), kind ``start`` or ``step``.
-    force : ForceComparison
-        Fig. 5's two force laws, as the simulator's rig holds them.
+    section2 : dict of str to Any
+        Section 2's figures as data (:func:`section2_data`); ``fig5_theory_vs_eq3`` is
+        the data of claim ``force-theory-vs-exp``.
     sensitivity : list of sensitivity.Row
     claims : tuple of Claim
         In :data:`~maglevkit.experiments.claims.CLAIM_IDS` order.
@@ -604,7 +589,7 @@ class Reproduction:
     sweeps: dict[str, Sweep]
     disturbances: dict[tuple[str, str], DisturbanceRun]
     loads: dict[tuple[str, str], LoadRun]
-    force: ForceComparison
+    section2: dict[str, Any]
     sensitivity: list
     claims: tuple
 
@@ -709,8 +694,9 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         for kind in ("start", "step"):
             loads[name, kind] = load_run(rig, name, plan, kind)
         done(f"disturbance and added mass: {LABELS[name]}")
-    force = force_comparison(rig)
-    done("Fig. 5 force comparison")
+    forces = section2_data(rig)
+    force = forces["fig5_theory_vs_eq3"]
+    done("section 2: Figs. 2-5")
     study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress)
     judged = paper_claims(steps, sweeps, disturbances, loads, force.theory, force.experiment, plan)
     base = "judged on the base rig only"
@@ -723,7 +709,7 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         )
         for claim in judged
     )
-    return Reproduction(rig, plan, steps, sweeps, disturbances, loads, force, study, judged)
+    return Reproduction(rig, plan, steps, sweeps, disturbances, loads, forces, study, judged)
 
 
 def steps_total(plan: Plan) -> int:
