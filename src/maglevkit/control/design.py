@@ -15,11 +15,18 @@ Specifications (:class:`Specs`, every field a stated default):
   found by bisection so that the *sampled-data* loop (filter and hold included) settles in
   exactly the specified time; then ``b kp - a = wc**2`` and ``b kD = 2 zeta wc``.
 * Reference model: ``omega_n = 4.5`` rad/s, ``zeta = 0.89`` (section 4).
-* TDC error poles at ``tdc_error_poles`` (rad/s): ``k2 = a_m2 + p1 + p2``,
-  ``k1 = a_m1 - p1 p2`` (error dynamics of ``paper/NOTES.md`` item 6).
+* TDC error poles at ``tdc_fd_error_poles`` / ``tdc_rate_error_poles`` (rad/s) for the
+  true-acceleration estimates: ``k2 = a_m2 + p1 + p2``, ``k1 = a_m1 - p1 p2`` (error
+  dynamics of ``paper/NOTES.md`` item 6); the paper's literal estimate has its own
+  third-order placement (``tdc_error_poles``).
 * Observer pole at ``observer_pole`` (rad/s): ``K = -observer_pole - a_m2``.
-* The finite-difference filters' bandwidths, and TDC's known dynamics (``B_bar = b``,
-  ``a_f = a``, the linearization: see :mod:`maglevkit.control.tdc`).
+* The time-delay-estimation pole ``tde_pole`` (rad/s) of the true-acceleration variants:
+  ``B_bar = b / (1 - exp(tde_pole Ts))`` (:func:`tde_input_gain`). The paper's literal TDC
+  keeps ``B_bar = b``, which its spring cancellation needs.
+* The finite-difference filters' bandwidths, and TDC's known dynamics ``a_f = a`` (the
+  linearization: see :mod:`maglevkit.control.tdc`).
+* Start-up: TDC's first delayed command ``u_start`` is the equilibrium current at the rest
+  gap for a rig (:func:`rig_design`), the least current that lifts the magnet.
 """
 
 from __future__ import annotations
@@ -135,11 +142,29 @@ class Specs:
         The error poles of TDC with the finite-difference estimate, rad/s: a true
         acceleration estimate, so ``paper/NOTES.md`` item 6 applies,
         ``e'' + (a_m2 - k2) e' + (a_m1 - k1) e = 0``.
+    tdc_rate_error_poles : tuple of float
+        The same for TDC with the observer's velocity rate, rad/s.
     observer_pole : float
-        The reduced-order observer's error pole ``-(a_m2 + K)``, rad/s.
+        The reduced-order observer's error pole ``-(a_m2 + K)``, rad/s, of the paper's TDC.
+    tdc_rate_observer_pole : float
+        The observer's error pole of TDC with the observer's velocity rate, rad/s. Its
+        velocity estimate lags the true one at this pole inside the error loop: -300 rad/s
+        (15 x the error poles, above the estimation pole) is the slowest round value that
+        gives a phase margin of at least 40 deg on the paper rig's linearization (-100
+        gives 17 deg, -200 gives 34 deg); faster poles pass more sensor noise.
+    tde_pole : float
+        The time-delay-estimation pole, rad/s, of the variants with a true acceleration
+        estimate. With a delayed acceleration that responds to ``u``, the estimation error
+        of ``h + d`` shrinks by ``1 - b/B_bar`` per sample, so ``B_bar = b / (1 - exp(p Ts))``
+        puts it at ``p``. The default -200 rad/s (``B_bar = 5.5 b``) sits a factor 10 above
+        the error poles, below the Hall sensor's coil feedthrough (on the paper rig the
+        reading's response to current outweighs the magnet's above about 600 rad/s), and
+        a factor 6 below the coil's corner ``R/L`` = 1285 rad/s. ``B_bar = b`` (a deadbeat
+        estimate, ``p = -inf``) drives the paper rig into the solenoid.
     difference_bandwidth : float
-        Bandwidth of TDC's finite-difference filters, rad/s. The time-delay loop is poorly
-        damped with a slower filter at ``B_bar = b`` (it adds lag to a one-sample delay).
+        Bandwidth of TDC's finite-difference filters, rad/s: 5 x ``|tde_pole|``, so each
+        filter adds 11 deg of lag at the estimation loop's bandwidth while it still cuts the
+        double-differenced sensor noise (at 3000 rad/s the filter hardly filters at 1 kHz).
     """
 
     pd_settling_time: float = 0.16
@@ -149,8 +174,11 @@ class Specs:
     zeta: float = PAPER_ZETA
     tdc_error_poles: tuple[float, float] = (-2.67, -2.67)
     tdc_fd_error_poles: tuple[float, float] = (-20.0, -20.0)
+    tdc_rate_error_poles: tuple[float, float] = (-20.0, -20.0)
     observer_pole: float = -100.0
-    difference_bandwidth: float = 3000.0
+    tdc_rate_observer_pole: float = -300.0
+    tde_pole: float = -200.0
+    difference_bandwidth: float = 1000.0
 
     def __post_init__(self) -> None:
         positive("pd_settling_time", self.pd_settling_time)
@@ -158,15 +186,16 @@ class Specs:
         positive("derivative_bandwidth", self.derivative_bandwidth)
         positive("omega_n", self.omega_n)
         positive("zeta", self.zeta)
-        for name in ("tdc_error_poles", "tdc_fd_error_poles"):
+        for name in ("tdc_error_poles", "tdc_fd_error_poles", "tdc_rate_error_poles"):
             poles = getattr(self, name)
             if len(poles) != 2:
                 raise MaglevError(f"{name} must be two poles in rad/s; got {poles!r}")
             for k, p in enumerate(poles):
                 if not finite(f"{name}[{k}]", p) < 0:
                     raise MaglevError(f"{name}[{k}] must be a stable pole < 0 rad/s; got {p!r}")
-        if not finite("observer_pole", self.observer_pole) < 0:
-            raise MaglevError(f"observer_pole must be < 0 rad/s; got {self.observer_pole!r}")
+        for name in ("observer_pole", "tdc_rate_observer_pole", "tde_pole"):
+            if not finite(name, getattr(self, name)) < 0:
+                raise MaglevError(f"{name} must be < 0 rad/s; got {getattr(self, name)!r}")
         positive("difference_bandwidth", self.difference_bandwidth)
 
 
@@ -248,12 +277,13 @@ def tdc_gains(
 ) -> dict[str, float]:
     """``k1`` (1/s^2) and ``k2`` (1/s) placing TDC's error poles (rad/s).
 
-    ``estimator="difference"``: ``(s - p1)(s - p2) = s^2 + (a_m2 - k2) s + (a_m1 - k1)``.
+    ``estimator="difference"`` or ``"observer-rate"`` (true acceleration estimates):
+    ``(s - p1)(s - p2) = s^2 + (a_m2 - k2) s + (a_m1 - k1)``.
     ``estimator="observer"``: the third-order error polynomial of :class:`Specs` with the
     third pole at ``-(a_m2 + p1 + p2)``, which must be stable.
     """
     p1, p2 = poles
-    if estimator == "difference":
+    if estimator != "observer":
         return {"k1": a_m1 - p1 * p2, "k2": a_m2 + p1 + p2}
     p3 = -(a_m2 + p1 + p2)
     if not p3 < 0:
@@ -263,6 +293,16 @@ def tdc_gains(
         )
     c = np.poly([p1, p2, p3]).real
     return {"k1": -c[3] * sample_time, "k2": (a_m1 - c[2]) * sample_time}
+
+
+def tde_input_gain(b: float, pole: float, sample_time: float) -> float:
+    """``B_bar`` (m/(s^2 A)) that puts the time-delay-estimation error at ``pole`` (rad/s).
+
+    With an acceleration estimate that responds to ``u`` within a sample, the error of the
+    estimate of ``h + d`` obeys ``E(k) = (1 - b/B_bar) E(k-1)``; ``B_bar = b / (1 - exp(pole
+    Ts))`` makes that factor ``exp(pole Ts)``.
+    """
+    return b / (1.0 - math.exp(pole * sample_time))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -372,7 +412,8 @@ class Design:
         return math.sqrt(self.a)
 
     def controllers(self) -> dict[str, Controller]:
-        """The designed controllers by name: ``pd``, ``mpd``, ``tdc``, ``tdc-fd``."""
+        """The designed controllers by name: ``pd``, ``mpd``, ``tdc``, ``tdc-fd``,
+        ``tdc-obs-rate``."""
         return {name: loop.controller.copy() for name, loop in self.loops.items()}
 
 
@@ -402,6 +443,7 @@ def design(
     u_max: float,
     specs: Specs = Specs(),
     u_min: float = 0.0,
+    u_start: float | None = None,
 ) -> Design:
     """Design every controller for the linearization at ``z0``.
 
@@ -421,6 +463,9 @@ def design(
         Command limits, A.
     specs : Specs
         The specifications.
+    u_start : float, optional
+        TDC's delayed command at the first update, A; default ``i0`` (a loop that starts at
+        ``z0``). :func:`rig_design` passes the equilibrium current at the rest gap.
 
     Returns
     -------
@@ -453,21 +498,24 @@ def design(
             b,
         ),
     }
-    observer_gain = -specs.observer_pole - a_m2
-    for name, estimator, poles in (
-        ("tdc", "observer", specs.tdc_error_poles),
-        ("tdc-fd", "difference", specs.tdc_fd_error_poles),
+    u_start = i0 if u_start is None else finite("u_start", u_start)
+    for name, estimator, poles, observer_pole in (
+        ("tdc", "observer", specs.tdc_error_poles, specs.observer_pole),
+        ("tdc-fd", "difference", specs.tdc_fd_error_poles, specs.observer_pole),
+        ("tdc-obs-rate", "observer-rate", specs.tdc_rate_error_poles, specs.tdc_rate_observer_pole),
     ):
+        observer_gain = -observer_pole - a_m2
         k = tdc_gains(a_m1, a_m2, poles, estimator, ts)
+        b_bar = b if estimator == "observer" else tde_input_gain(b, specs.tde_pole, ts)
         tdc = TDC(
             ts,
             k1=k["k1"],
             k2=k["k2"],
-            b_bar=b,
+            b_bar=b_bar,
             a_f=a,
             observer_gain=observer_gain,
             filter_bandwidth=specs.difference_bandwidth,
-            u_start=i0,
+            u_start=u_start,
             u_max=u_max,
             u_min=u_min,
             omega_n=specs.omega_n,
@@ -477,16 +525,16 @@ def design(
         units = {
             "k1": (k["k1"], "1/s^2"),
             "k2": (k["k2"], "1/s"),
-            "b_bar": (b, "m/(s^2 A)"),
+            "b_bar": (b_bar, "m/(s^2 A)"),
             "a_f": (a, "1/s^2"),
-            "u_start": (i0, "A"),
+            "u_start": (u_start, "A"),
             "omega_n": (specs.omega_n, "rad/s"),
             "zeta": (specs.zeta, ""),
         }
         units.update(
-            {"observer_gain": (observer_gain, "1/s")}
-            if estimator == "observer"
-            else {"filter_bandwidth": (specs.difference_bandwidth, "rad/s")}
+            {"filter_bandwidth": (specs.difference_bandwidth, "rad/s")}
+            if estimator == "difference"
+            else {"observer_gain": (observer_gain, "1/s")}
         )
         loops[name] = _report(tdc, units, a, b)
     return Design(z0, i0, a, b, ts, specs, loops)
@@ -517,7 +565,14 @@ def min_current(rig: Any) -> float:
 
 
 def rig_design(rig: Any, z0: float = 1e-3, specs: Specs = Specs()) -> Design:
-    """:func:`design` for ``rig.linearize(z0)`` at ``rig.sample_time``, limits from the rig."""
+    """:func:`design` for ``rig.linearize(z0)`` at ``rig.sample_time``, limits from the rig.
+
+    TDC starts from ``u_start = rig.equilibrium_current(rig.stops.z_min)``: the current
+    that holds the magnet's weight at the rest gap, i.e. the least lifting current of the
+    paper's lift-off experiment (0.357 A at the 5 mm gap of the paper rig). TDC changes its
+    command by increments, so starting below it (``i0`` = 0.304 A at 1 mm) leaves the
+    magnet on the support until the increments have made up the difference.
+    """
     lin = rig.linearize(positive("z0", z0))
     return design(
         lin.z0,
@@ -528,13 +583,15 @@ def rig_design(rig: Any, z0: float = 1e-3, specs: Specs = Specs()) -> Design:
         max_current(rig),
         specs,
         u_min=min_current(rig),
+        u_start=float(rig.equilibrium_current(rig.stops.z_min)),
     )
 
 
 def default_controllers(
     rig: Any, z0: float = 1e-3, specs: Specs = Specs()
 ) -> dict[str, Controller]:
-    """The designed controllers for a rig: ``pd``, ``mpd``, ``tdc``, ``tdc-fd``.
+    """The designed controllers for a rig: ``pd``, ``mpd``, ``tdc``, ``tdc-fd``,
+    ``tdc-obs-rate``.
 
     Parameters
     ----------

@@ -87,6 +87,19 @@ def observer_velocity(q, j, xb_prev, y_prev, r_prev, y):
     return xc + q[j] * y
 
 
+@njit
+def observer_rate(inv_ts, xb_prev, xb):
+    """The rate of the observer's velocity estimate, ``(x_b_hat(k) - x_b_hat(k-1)) / Ts``.
+
+    An acceleration estimate (m/s^2) from ``inv_ts = 1/Ts`` (1/s) and the previous and new
+    velocity estimates ``xb_prev``, ``xb`` (m/s). It is the mean of ``d x_b_hat/dt`` over
+    the last sample, so it includes the innovation ``K (y' - x_b_hat)`` that the model's
+    acceleration ``a_hat`` leaves out; for measurements that follow the model it is the
+    true mean acceleration over that sample (half a sample of lag).
+    """
+    return (xb - xb_prev) * inv_ts
+
+
 def difference_coefficient(
     bandwidth: Any, sample_time: float, name: str = "filter_bandwidth"
 ) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Time Delay Control (paper eq. 17 and 21, corrected) with its two acceleration estimates.
+"""Time Delay Control (paper eq. 17 and 21, corrected) with three acceleration estimates.
 
 The plant is read as ``x'' = f + h + B u + d`` (eq. 9 with misprint 2 of ``paper/NOTES.md``
 corrected): ``f`` known dynamics, ``h`` unknown dynamics, ``d`` an unknown disturbance,
@@ -25,14 +25,23 @@ needed. ``a_f = 0`` gives TDC with no model at all. Anti-windup: the stored ``u(
 
 Estimators (``estimator``): ``"observer"`` (the paper's): the reduced-order observer of
 :mod:`maglevkit.control.observers`, whose acceleration estimate is the reference model's
-acceleration at ``(y, v_hat, r)``; ``"difference"``: a filtered finite difference of ``y``,
-applied twice. Both run every sample and both are in the state, so they can be compared.
+acceleration at ``(y, v_hat, r)`` (the literal eq. 20, which does not respond to ``u``);
+``"observer-rate"``: the rate of the same observer's velocity estimate over the last sample,
+``(v_hat(k) - v_hat(k-1)) / Ts``, the true derivative of ``x_b_hat = x_c + K y``, which
+keeps the innovation ``K (y' - x_b_hat)`` that eq. (20) drops, so it measures the plant's
+response to ``u``; ``"difference"``: a filtered finite difference of ``y``, applied twice.
+The estimators run every sample and are in the state, so they can be compared.
+
+Start-up: ``u_start`` is ``u(k-1)`` at the first update. The law moves the command by
+increments, so a start below the current that lifts the magnet off its support leaves it
+there until the increments make up the difference; :func:`maglevkit.control.design.rig_design`
+starts at the equilibrium current at the rest gap.
 
 Parameter layout (22 columns)::
 
     0 B_bar (m/(s^2 A))   1 a_f (1/s^2)   2 k1 (1/s^2)   3 k2 (1/s)
     4 alpha (difference filter)   5 1/Ts (1/s)   6 u_min (A)   7 u_max (A)
-    8 estimator (0 observer, 1 difference)   9-17 reference model   18-21 observer
+    8 estimator (0 observer, 1 difference, 2 observer-rate)   9-17 reference model   18-21 observer
 
 State layout: ``y_prev`` (m), ``v_obs`` (m/s), ``a_obs`` (m/s^2), ``v_fd`` (m/s), ``a_fd``
 (m/s^2), ``x_m`` (m), ``v_m`` (m/s), ``r_prev`` (m), ``u_prev`` (A, limited).
@@ -50,6 +59,7 @@ from maglevkit.control.observers import (
     difference_coefficient,
     filtered_difference,
     observer_params,
+    observer_rate,
     observer_velocity,
 )
 from maglevkit.control.pd import limits
@@ -64,7 +74,10 @@ from maglevkit.errors import MaglevError
 from maglevkit.validate import finite, one_of, positive
 
 #: The acceleration estimates TDC can use, by name, and their code in the parameters.
-ESTIMATORS = {"observer": 0.0, "difference": 1.0}
+ESTIMATORS = {"observer": 0.0, "difference": 1.0, "observer-rate": 2.0}
+
+#: The controller's name for each estimator.
+NAMES = {"observer": "tdc", "difference": "tdc-fd", "observer-rate": "tdc-obs-rate"}
 
 _REF = 9
 _OBS = 18
@@ -72,21 +85,26 @@ _OBS = 18
 
 @njit
 def _tdc_kernel(p, s, y, r):
-    difference = p[8] > 0.5
+    code = p[8]
     y_prev = s[0]
+    v_obs_prev = s[1]
     r_prev = s[7]
-    a_observer_delayed = s[2]
     reference_advance(p, _REF, s, 5, r_prev)
-    v_obs = observer_velocity(p, _OBS, s[1], y_prev, r_prev, y)
+    v_obs = observer_velocity(p, _OBS, v_obs_prev, y_prev, r_prev, y)
     v_fd = filtered_difference(p[4], p[5], y_prev, y, s[3])
-    s[4] = filtered_difference(p[4], p[5], s[3], v_fd, s[4])
-    s[2] = model_acceleration(p, _REF, y, v_obs, r)
-    a_delayed = s[4] if difference else a_observer_delayed
+    a_fd = filtered_difference(p[4], p[5], s[3], v_fd, s[4])
+    if code > 1.5:  # observer-rate: the velocity estimate's rate over the last sample
+        v, a_delayed = v_obs, observer_rate(p[5], v_obs_prev, v_obs)
+    elif code > 0.5:  # difference: the current second difference
+        v, a_delayed = v_fd, a_fd
+    else:  # observer: the model's acceleration of the previous sample (eq. 20-21)
+        v, a_delayed = v_obs, s[2]
     s[0] = y
     s[1] = v_obs
+    s[2] = model_acceleration(p, _REF, y, v_obs, r)
     s[3] = v_fd
+    s[4] = a_fd
     s[7] = r
-    v = v_fd if difference else v_obs
     nu = model_acceleration(p, _REF, y, v, r) - p[2] * (s[5] - y) - p[3] * (s[6] - v)
     u = limit(s[8] + (nu - a_delayed + p[1] * (y_prev - y)) / p[0], p[6], p[7])
     s[8] = u
@@ -95,6 +113,8 @@ def _tdc_kernel(p, s, y, r):
 
 class TDC(Controller):
     """Time Delay Control with a reduced-order observer or a filtered difference.
+
+    ``name`` is ``"tdc"``, ``"tdc-fd"`` or ``"tdc-obs-rate"`` (:data:`NAMES`).
 
     Parameters
     ----------
@@ -113,15 +133,16 @@ class TDC(Controller):
     filter_bandwidth : float or array_like (n,)
         Bandwidth of the finite-difference filters, rad/s.
     u_start : float or array_like (n,)
-        The delayed command ``u(k-1)`` at the first update, A (e.g. the operating current).
+        The delayed command ``u(k-1)`` at the first update, A (e.g. the equilibrium current
+        at the rest gap, the least lifting current).
     u_max : float or array_like (n,)
         Upper command limit, A.
     u_min : float or array_like (n,)
         Lower command limit, A; 0 for a unipolar amplifier.
     omega_n, zeta : float or array_like (n,)
         The reference model, rad/s and 1 (paper: 4.5, 0.89).
-    estimator : {"observer", "difference"}
-        Which estimate feeds the law; ``"observer"`` is the paper's.
+    estimator : {"observer", "difference", "observer-rate"}
+        Which estimate feeds the law; ``"observer"`` is the paper's literal eq. (20).
 
     Notes
     -----
@@ -154,7 +175,7 @@ class TDC(Controller):
     ) -> None:
         super().__init__(sample_time)
         self.estimator = one_of("estimator", estimator, ESTIMATORS)
-        self.name = "tdc" if estimator == "observer" else "tdc-fd"
+        self.name = NAMES[estimator]
         lo, hi = limits(u_min, u_max)
         ref = reference_params(omega_n, zeta, self.sample_time)
         gains = {"k1": per_run("k1", k1, finite), "k2": per_run("k2", k2, finite)}
