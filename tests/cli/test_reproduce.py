@@ -70,6 +70,9 @@ def test_claims_json_schema(quick):
         if r["low_mm"] is not None:
             assert r["low_mm"] <= r["high_mm"] and r["low_mm"] in r["held_mm"]
     assert {row["variant"] for row in data["sensitivity"]} == {"ideal", "base"}
+    for name, judged in data["tdc_alternatives"].items():
+        assert name in paper.TDC_VARIANTS[1:]
+        assert [c["id"] for c in judged] == ["tdc-range", "disturbance", "added-mass"]
 
 
 def test_report_names_only_figures_that_exist(quick):

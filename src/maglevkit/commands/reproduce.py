@@ -109,6 +109,23 @@ def summary_table(claims) -> Table:
     )
 
 
+def alternatives_table(alternatives) -> Table:
+    """The TDC claims judged on each alternative TDC: variant, claim, simulated, verdict."""
+    from maglevkit.experiments.paper import LABELS
+
+    rows = tuple(
+        (LABELS[name], c.id, c.simulated, c.verdict)
+        for name, judged in alternatives.items()
+        for c in judged
+    )
+    return Table(
+        ("TDC variant", "claim", "simulated", "verdict"),
+        rows,
+        "The TDC claims judged, by the same rules, on the control layer's alternative "
+        "acceleration estimates (not the paper's TDC; not part of the verdicts above)",
+    )
+
+
 def checks_table(claims) -> Table:
     """One row per check of every claim: the number next to its criterion."""
     rows = []
@@ -203,10 +220,10 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     refs: dict[str, list[FigureRef]] = {
         k: [] for k in ("steps", "range", "disturbance", "mass", "sensitivity")
     }
-    numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11", "tdc-fd": "Fig. 11 (alt.)"}
+    numbers = {"pd": "Fig. 10a", "mpd": "Fig. 10b", "tdc": "Fig. 11"}
     for name, s in repro.steps.items():
         runs = F.split_runs(s.traj, [_mm(x) for x in s.setpoints])
-        title = f"{numbers[name]}: {LABELS[name]} step responses"
+        title = f"{numbers.get(name, 'Fig. 11 (alternative)')}: {LABELS[name]} step responses"
         refs["steps"].append(
             put(
                 f"steps-{name}",
@@ -435,10 +452,10 @@ def _all_metrics(repro) -> Table:
     from maglevkit.experiments.paper import LABELS
 
     rows = []
-    numbers = {"pd": "10a", "mpd": "10b", "tdc": "11", "tdc-fd": "11 (alt.)"}
+    numbers = {"pd": "10a", "mpd": "10b", "tdc": "11"}
     for name, s in repro.steps.items():
         rows += metrics_rows(
-            f"Fig. {numbers[name]}",
+            f"Fig. {numbers.get(name, '11 (alternative)')}",
             LABELS[name],
             [_mm(x) for x in s.setpoints],
             s.traj,
@@ -485,7 +502,11 @@ def build_document(
             Section(
                 "Claims",
                 ("Each tolerance is printed next to the number it tests.",),
-                (claims_table(repro.claims), checks_table(repro.claims)),
+                (
+                    claims_table(repro.claims),
+                    checks_table(repro.claims),
+                    alternatives_table(repro.alternatives),
+                ),
             ),
             Section(
                 "Operating range",
@@ -540,6 +561,10 @@ def claims_json(repro, elapsed: float, args: argparse.Namespace) -> dict:
         "hold_rule": repro.plan.hold.describe(),
         "claims": [c.to_dict() | {"tolerance": c.tolerance} for c in repro.claims],
         "operating_range_mm": repro.ranges_mm(),
+        "tdc_alternatives": {
+            name: [c.to_dict() | {"tolerance": c.tolerance} for c in judged]
+            for name, judged in repro.alternatives.items()
+        },
         "sensitivity": [
             {
                 "variant": r.variant.name,

@@ -34,16 +34,22 @@ from maglevkit.validate import in_range, positive
 #: The controllers of section 4, in report order; the claims are judged on these.
 CONTROLLERS: tuple[str, ...] = ("pd", "mpd", "tdc")
 
-#: Every controller the experiments run: section 4's, and TDC with the control layer's
-#: alternative acceleration estimate (a filtered finite difference instead of the
-#: reduced-order observer), shown beside the paper's TDC for comparison.
-ALL_CONTROLLERS: tuple[str, ...] = (*CONTROLLERS, "tdc-fd")
+#: The TDC variants of :func:`maglevkit.control.design.default_controllers`: the paper's
+#: (its acceleration estimate is the reference model's acceleration at the observer's
+#: state, eq. 20 as printed), and two alternative estimates the control layer offers, the
+#: rate of the observer's velocity estimate and a filtered finite difference of y.
+TDC_VARIANTS: tuple[str, ...] = ("tdc", "tdc-obs-rate", "tdc-fd")
+
+#: Every controller the experiments run: section 4's, and the alternative TDCs, shown
+#: beside the paper's TDC for comparison.
+ALL_CONTROLLERS: tuple[str, ...] = (*CONTROLLERS, *TDC_VARIANTS[1:])
 
 #: How the report names them.
 LABELS: dict[str, str] = {
     "pd": "PD",
     "mpd": "modified PD",
     "tdc": "TDC",
+    "tdc-obs-rate": "TDC (observer rate)",
     "tdc-fd": "TDC (finite difference)",
 }
 
@@ -174,6 +180,8 @@ class Plan:
     recovery_window : float
         The final window over which a disturbed run must be back near its
         pre-disturbance position, s.
+    map_grid : (int, int), optional
+        A coarser grid (points in x, in z) for section 2's force maps; ``None``: theirs.
     variants : tuple of str, optional
         Names of the sensitivity rungs to run (:data:`~maglevkit.experiments.sensitivity.VARIANTS`);
         ``None``: all.
@@ -192,6 +200,7 @@ class Plan:
     added_mass: float = 2.2e-3
     hold: HoldRule = field(default_factory=HoldRule)
     recovery_window: float = 1.0
+    map_grid: tuple[int, int] | None = None
     variants: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
@@ -214,6 +223,7 @@ class Plan:
             event_time=2.5,
             hold=HoldRule(settle=1.5),
             recovery_window=0.5,
+            map_grid=(7, 9),
             variants=("ideal", "base"),
         )
 
@@ -534,21 +544,34 @@ def load_run(rig, name: str, plan: Plan, kind: str = "start") -> LoadRun:
     return LoadRun(name, kind, traj, load)
 
 
-def section2_data(rig, current: float = 0.5) -> dict[str, Any]:
+#: The spans of section 2's force maps, m (those of ``section2.force_map``'s default grid),
+#: used when a plan asks for a coarser grid.
+MAP_SPAN_X = (-30e-3, 30e-3)
+MAP_SPAN_Z = (-35e-3, 35e-3)
+
+
+def section2_data(rig, current: float = 0.5, map_grid: tuple[int, int] | None = None) -> dict:
     """Section 2's figures as data, from :mod:`maglevkit.experiments.section2`.
 
     Keys are the figures' file stems (those of ``maglev forces``): ``fig2a_levitation``,
     ``fig2b_stabilizing``, ``fig3_map_z_moment``, ``fig4_map_x_moment`` and
     ``fig5_theory_vs_eq3`` (eq. 2 on the axis against ``rig``'s eq. 3), at ``current`` A
-    (the paper's 0.5 A).
+    (the paper's 0.5 A). ``map_grid`` = (points in x, points in z) gives the maps a
+    coarser grid over :data:`MAP_SPAN_X`, :data:`MAP_SPAN_Z`; ``None``: section 2's own.
     """
     from maglevkit.experiments import section2
 
+    grid = {}
+    if map_grid is not None:
+        grid = {
+            "x": np.linspace(*MAP_SPAN_X, map_grid[0]),
+            "z": np.linspace(*MAP_SPAN_Z, map_grid[1]),
+        }
     return {
         "fig2a_levitation": section2.fig2a_levitation(current),
         "fig2b_stabilizing": section2.fig2b_stabilizing(current),
-        "fig3_map_z_moment": section2.fig3_map(current),
-        "fig4_map_x_moment": section2.fig4_map(current),
+        "fig3_map_z_moment": section2.fig3_map(current, **grid),
+        "fig4_map_x_moment": section2.fig4_map(current, **grid),
         "fig5_theory_vs_eq3": section2.fig5_comparison(current, rig=rig),
     }
 
@@ -581,6 +604,8 @@ class Reproduction:
     sensitivity : list of sensitivity.Row
     claims : tuple of Claim
         In :data:`~maglevkit.experiments.claims.CLAIM_IDS` order.
+    alternatives : dict of str to tuple of Claim
+        Per alternative TDC of :data:`TDC_VARIANTS`: :func:`tdc_claims` judged on it.
     """
 
     rig: Any
@@ -592,6 +617,7 @@ class Reproduction:
     section2: dict[str, Any]
     sensitivity: list
     claims: tuple
+    alternatives: dict[str, tuple]
 
     def ranges_mm(self) -> dict[str, dict]:
         """The operating range per controller, in mm (claims.json's ``operating_range``)."""
@@ -599,7 +625,7 @@ class Reproduction:
 
 
 #: The controllers of Figs. 12-13: the paper compares TDC with the modified PD.
-EVENT_CONTROLLERS: tuple[str, ...] = ("tdc", "mpd", "tdc-fd")
+EVENT_CONTROLLERS: tuple[str, ...] = ("tdc", "mpd", *TDC_VARIANTS[1:])
 
 
 def range_claims(sweeps: dict[str, Sweep]) -> tuple:
@@ -620,6 +646,32 @@ def range_claims(sweeps: dict[str, Sweep]) -> tuple:
     )
 
 
+def tdc_claims(
+    tdc: str,
+    sweeps: dict[str, Sweep],
+    disturbances: dict[tuple[str, str], DisturbanceRun],
+    loads: dict[tuple[str, str], LoadRun],
+    plan: Plan,
+) -> tuple:
+    """The claims about TDC (``tdc-range``, ``disturbance``, ``added-mass``) for variant ``tdc``.
+
+    ``disturbance`` uses the paper's spike; ``added-mass`` both load cases. With
+    ``tdc = "tdc"`` these are the paper's claims; with an alternative of
+    :data:`TDC_VARIANTS`, what the claims would give with that estimate.
+    """
+    from maglevkit.experiments import claims as c
+
+    cases = {
+        "from the start": (loads["mpd", "start"].load, loads[tdc, "start"].load),
+        f"step at {plan.event_time:g} s": (loads["mpd", "step"].load, loads[tdc, "step"].load),
+    }
+    return (
+        c.tdc_range(sweeps[tdc].range),
+        c.disturbance(disturbances[tdc, "spike"].recovery, disturbances["mpd", "spike"].recovery),
+        c.added_mass(cases),
+    )
+
+
 def paper_claims(
     steps: dict[str, StepResponses],
     sweeps: dict[str, Sweep],
@@ -632,23 +684,23 @@ def paper_claims(
     """The seven claims, judged on the experiments' data by :mod:`~maglevkit.experiments.claims`.
 
     ``pd-settling`` uses PD's step to the design point (:data:`ANCHOR`, or the step
-    set-point nearest it); the range claims :func:`range_claims`; ``disturbance`` the
-    paper's spike; ``added-mass`` both load cases.
+    set-point nearest it); the range claims :func:`range_claims`; the TDC claims
+    :func:`tdc_claims` of the paper's TDC.
     """
     from maglevkit.experiments import claims as c
 
     pd = steps["pd"]
     k = int(np.argmin(np.abs(pd.setpoints - ANCHOR)))
     ts = float(pd.traj.metrics.settling_time[k]) if pd.held[k] else float("nan")
-    cases = {
-        "from the start": (loads["mpd", "start"].load, loads["tdc", "start"].load),
-        f"step at {plan.event_time:g} s": (loads["mpd", "step"].load, loads["tdc", "step"].load),
-    }
+    tdc_range, disturbance, added_mass = tdc_claims("tdc", sweeps, disturbances, loads, plan)
+    pd_range, mpd_range, _ = range_claims(sweeps)
     return (
         c.pd_settling(ts, float(pd.setpoints[k])),
-        *range_claims(sweeps),
-        c.disturbance(disturbances["tdc", "spike"].recovery, disturbances["mpd", "spike"].recovery),
-        c.added_mass(cases),
+        pd_range,
+        mpd_range,
+        tdc_range,
+        disturbance,
+        added_mass,
         c.force_theory_vs_exp(force_theory, force_experiment),
     )
 
@@ -694,7 +746,7 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         for kind in ("start", "step"):
             loads[name, kind] = load_run(rig, name, plan, kind)
         done(f"disturbance and added mass: {LABELS[name]}")
-    forces = section2_data(rig)
+    forces = section2_data(rig, map_grid=plan.map_grid)
     force = forces["fig5_theory_vs_eq3"]
     done("section 2: Figs. 2-5")
     study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress)
@@ -709,7 +761,12 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         )
         for claim in judged
     )
-    return Reproduction(rig, plan, steps, sweeps, disturbances, loads, forces, study, judged)
+    alternatives = {
+        name: tdc_claims(name, sweeps, disturbances, loads, plan) for name in TDC_VARIANTS[1:]
+    }
+    return Reproduction(
+        rig, plan, steps, sweeps, disturbances, loads, forces, study, judged, alternatives
+    )
 
 
 def steps_total(plan: Plan) -> int:
