@@ -82,13 +82,16 @@ def test_tdc_range_flips():
 
 
 def test_disturbance_flips():
-    good = C.Recovery(True, 0.01 * MM, 1e-6)
-    lost = C.Recovery(False, float("nan"), float("nan"))
-    off = C.Recovery(True, 0.5 * MM, 1e-3)
+    good = C.Recovery("levitating", 0.01 * MM, 1e-6)
+    lost = C.Recovery("fell", 1.5 * MM, 1e-3)
+    off = C.Recovery("levitating", 0.5 * MM, 1e-3)
+    bumped = C.Recovery("hit_solenoid", 0.01 * MM, 1e-3)
     assert C.disturbance(good, lost).verdict == C.REPRODUCED
     assert C.disturbance(good, off).verdict == C.REPRODUCED
+    assert C.disturbance(bumped, off).verdict == C.PARTLY
     assert C.disturbance(good, good).verdict == C.PARTLY
     assert C.disturbance(lost, good).verdict == C.NOT_REPRODUCED
+    assert "hit_solenoid" in bumped.describe() and "fell" not in good.describe()
 
 
 def test_added_mass_flips():

@@ -56,7 +56,8 @@ def test_recovery_measures_return_to_the_position_before():
     assert rec.iae == pytest.approx(0.2 * 1e-3, rel=1e-2)
     rec_off = paper.recovery(_traj([off], ["levitating"]), 5.0, 1.0)
     assert rec_off.deviation == pytest.approx(0.3e-3)
-    assert not paper.recovery(_traj([back], ["fell"]), 5.0, 1.0).levitating
+    fell = paper.recovery(_traj([back], ["fell"]), 5.0, 1.0)
+    assert not fell.levitating and fell.outcome == "fell"
 
 
 def test_plan_checks_and_rows():

@@ -95,7 +95,14 @@ def _number(option: str, text: str) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Validate the options, run the scenario, write the files, print the summary."""
-    from maglevkit.experiments.paper import ALL_CONTROLLERS, LABELS, load_rig, single_run
+    from maglevkit.experiments.paper import (
+        ALL_CONTROLLERS,
+        LABELS,
+        load_rig,
+        single_run,
+        step_info_settling,
+        step_time,
+    )
 
     if args.controller not in ALL_CONTROLLERS:
         raise MaglevError(
@@ -131,7 +138,8 @@ def run(args: argparse.Namespace) -> int:
     runs = [(label, traj)]
     panels = [F.position_panel(label, runs, measured=True), F.current_panel(runs)]
     png, csv = F.write_figure(out / f"{stem}-plot.png", panels)
-    rows = metrics_rows("simulate", LABELS[args.controller], [f"{setpoint:g} mm"], traj)
+    info = step_info_settling(traj, step_time(rig))
+    rows = metrics_rows("simulate", LABELS[args.controller], [f"{setpoint:g} mm"], traj, info)
     print(table_markdown(metrics_table(rows)))
     print(f"outcome: {traj.outcome[0]}")
     print(f"wrote {data_path} and {png} ({csv.name} beside it)")

@@ -438,28 +438,36 @@ class Recovery:
 
     Attributes
     ----------
-    levitating : bool
-        The run's outcome is ``levitating``.
+    outcome : str
+        The run's outcome (``levitating``, ``hit_solenoid``, ``fell``, ...).
     deviation : float
         The largest |z - z_before| over the final window of the run, m, where z_before
         is the position before the disturbance.
     iae : float
-        Integral of |z - z_ref| from the disturbance to the end, m*s.
+        Integral of |z - z_before| from the disturbance to the end, m*s.
     """
 
-    levitating: bool
+    outcome: str
     deviation: float
     iae: float
 
-    def describe(self) -> str:
-        """``"back within x mm"`` while levitating, else ``"lost levitation"``."""
-        if not self.levitating:
-            return "lost levitation"
-        return f"final |z - z_before| {_fmt(self.deviation * 1e3)} mm"
+    @property
+    def levitating(self) -> bool:
+        """The outcome is ``levitating``."""
+        return self.outcome == "levitating"
+
+    def back(self, band: float) -> bool:
+        """Within ``band`` (m) of the position before, over the final window."""
+        return bool(np.isfinite(self.deviation) and self.deviation <= band)
 
     def rejected(self, band: float) -> bool:
-        """Levitating and back inside ``band`` (m) by the end."""
-        return self.levitating and np.isfinite(self.deviation) and self.deviation <= band
+        """Levitating and :meth:`back` by the end."""
+        return self.levitating and self.back(band)
+
+    def describe(self) -> str:
+        """The outcome (if not levitating) and the final deviation, in words."""
+        dev = f"final |z - z_before| {_fmt(self.deviation * 1e3)} mm"
+        return dev if self.levitating else f"{self.outcome}, {dev}"
 
 
 #: The band (m) a run must be back inside, at the end, to have rejected a disturbance.
@@ -469,12 +477,21 @@ REJECT_BAND = 0.1e-3
 def disturbance(tdc: Recovery, mpd: Recovery, band: float = REJECT_BAND) -> Claim:
     """Claim 4: TDC rejects the disturbance and the modified PD does not.
 
-    A run *rejects* it when it still levitates and, over the final window, stays within
-    ``band`` m of where it was before the disturbance.
+    A run *rejects* it when its outcome is ``levitating`` and, over the final window, it
+    stays within ``band`` m of where it was before the disturbance. TDC's check is
+    partial when it is back within the band by the end but touched a stop or sat at a
+    limit on the way (its outcome is not ``levitating``).
     """
     crit = f"levitating and final |z - z_before| <= {band * 1e3:g} mm"
     checks = (
-        Check("TDC after the disturbance", tdc.deviation * 1e3, "mm", crit, tdc.rejected(band)),
+        Check(
+            "TDC after the disturbance",
+            tdc.deviation * 1e3,
+            "mm",
+            crit + " (partly: back, but touched a stop or a limit)",
+            tdc.rejected(band),
+            tdc.back(band),
+        ),
         Check(
             "modified PD after the disturbance",
             mpd.deviation * 1e3,

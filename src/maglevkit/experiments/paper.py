@@ -463,7 +463,7 @@ def recovery(traj, event_time: float, window: float) -> Recovery:
     end = t >= t[-1] - window - 1e-9
     after = t >= event_time - 1e-9
     return Recovery(
-        bool(traj.outcome[0] == "levitating"),
+        str(traj.outcome[0]),
         float(np.max(np.abs(z[end] - before))),
         float(np.sum(np.abs(z[after] - before)) * (t[1] - t[0])),
     )
