@@ -129,3 +129,19 @@ def test_shapes(coil, magnet):
 def test_bad_force_input_names_the_parameter(coil, magnet, call, message):
     with pytest.raises(MaglevError, match=message):
         call(coil, magnet)
+
+
+def test_chunked_evaluation_gives_the_same_result(coil, monkeypatch):
+    from maglevkit.magnetics import forces
+
+    m = CylinderMagnet.paper(resolution=2)
+    centres = np.column_stack([np.linspace(0, 4e-3, 7), np.zeros(7), np.linspace(-0.02, -0.03, 7)])
+    whole = magnet_force(coil, m, centres, 0.5)
+    phi = axial_force_per_amp(coil, m, np.linspace(0, 5e-3, 7))
+    monkeypatch.setattr(forces, "MAX_POINTS", 40)
+    assert len(forces._chunks(7, m.cloud()[0].shape[0])) == 4
+    for a, b in zip(magnet_force(coil, m, centres, 0.5), whole, strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_allclose(
+        axial_force_per_amp(coil, m, np.linspace(0, 5e-3, 7)), phi, rtol=1e-14
+    )

@@ -23,6 +23,9 @@ from maglevkit.magnetics.coils import SquareSolenoid
 from maglevkit.magnetics.magnets import CylinderMagnet
 from maglevkit.magnetics.segments import field_and_gradient
 
+#: Field points evaluated per kernel call (bounds the memory to about 25 MB of B and G).
+MAX_POINTS = 1 << 18
+
 
 def magnet_force(coil, magnet: CylinderMagnet, centres, current: float):
     """Force and torque on ``magnet`` centred at ``centres`` in the field of ``coil``.
@@ -45,16 +48,24 @@ def magnet_force(coil, magnet: CylinderMagnet, centres, current: float):
     """
     centres, single = validate.points("centres", centres)
     offsets, moments = magnet.cloud()
-    points = (centres[:, None, :] + offsets[None, :, :]).reshape(-1, 3)
-    b, g = coil.field_and_gradient(points, current)
-    shape = (centres.shape[0], offsets.shape[0], 3)
-    b = b.reshape(shape)
-    f_k = np.einsum("nkij,kj->nki", g.reshape(shape + (3,)), moments)
-    force = f_k.sum(axis=1)
-    torque = (np.cross(moments[None, :, :], b) + np.cross(offsets[None, :, :], f_k)).sum(axis=1)
+    force, torque = np.empty_like(centres), np.empty_like(centres)
+    for part in _chunks(centres.shape[0], offsets.shape[0]):
+        points = (centres[part, None, :] + offsets[None, :, :]).reshape(-1, 3)
+        b, g = coil.field_and_gradient(points, current)
+        shape = (points.shape[0] // offsets.shape[0], offsets.shape[0], 3)
+        b = b.reshape(shape)
+        f_k = np.einsum("nkij,kj->nki", g.reshape(shape + (3,)), moments)
+        force[part] = f_k.sum(axis=1)
+        torque[part] = (np.cross(moments[None], b) + np.cross(offsets[None], f_k)).sum(axis=1)
     if single:
         return force[0], torque[0]
     return force, torque
+
+
+def _chunks(n_centres: int, n_cloud: int) -> list[slice]:
+    """Slices of the centres so that each holds at most ``MAX_POINTS`` cloud points."""
+    step = max(1, MAX_POINTS // n_cloud)
+    return [slice(k, k + step) for k in range(0, n_centres, step)]
 
 
 def centres_on_axis(coil, magnet: CylinderMagnet, gaps) -> np.ndarray:
@@ -110,7 +121,9 @@ def axial_force_per_amp(coil, magnet: CylinderMagnet, gaps) -> np.ndarray:
         return magnet_force(coil, magnet, centres, 1.0)[0][:, 2]
     offsets, moments = magnet.cloud()
     starts, ends = coil.segments()
-    points = (centres[:, None, :] + offsets[None, :, :]).reshape(-1, 3)
-    _, g = field_and_gradient(points, starts[::4], ends[::4], 1.0)
-    g_zz = g[:, 2, 2].reshape(centres.shape[0], offsets.shape[0])
-    return 4.0 * g_zz @ moments[:, 2]
+    phi = np.empty(centres.shape[0])
+    for part in _chunks(centres.shape[0], offsets.shape[0]):
+        points = (centres[part, None, :] + offsets[None, :, :]).reshape(-1, 3)
+        _, g = field_and_gradient(points, starts[::4], ends[::4], 1.0)
+        phi[part] = 4.0 * g[:, 2, 2].reshape(-1, offsets.shape[0]) @ moments[:, 2]
+    return phi
