@@ -92,6 +92,9 @@ def test_disturbance_flips():
     assert C.disturbance(good, good).verdict == C.PARTLY
     assert C.disturbance(lost, good).verdict == C.NOT_REPRODUCED
     assert "hit_solenoid" in bumped.describe() and "fell" not in good.describe()
+    stuck = C.Recovery("hit_solenoid", 0.0, 0.0, aloft=False)
+    assert C.disturbance(stuck, good).verdict == C.NOT_REPRODUCED
+    assert "not levitating before" in stuck.describe()
 
 
 def test_added_mass_flips():

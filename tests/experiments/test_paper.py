@@ -8,6 +8,7 @@ from maglevkit.plant import Rig
 from maglevkit.sim import Metrics, Trajectory
 
 TS = 1e-3
+STOPS = (0.0, 5e-3)
 
 
 def _traj(z, outcome, r=None):
@@ -51,13 +52,15 @@ def test_recovery_measures_return_to_the_position_before():
     off = z.copy()
     off[5000:] -= 0.3e-3
     traj = _traj([back], ["levitating"])
-    rec = paper.recovery(traj, 5.0, 1.0)
+    rec = paper.recovery(traj, 5.0, 1.0, STOPS)
     assert rec.levitating and rec.deviation == pytest.approx(0.0, abs=1e-12)
     assert rec.iae == pytest.approx(0.2 * 1e-3, rel=1e-2)
-    rec_off = paper.recovery(_traj([off], ["levitating"]), 5.0, 1.0)
+    rec_off = paper.recovery(_traj([off], ["levitating"]), 5.0, 1.0, STOPS)
     assert rec_off.deviation == pytest.approx(0.3e-3)
-    fell = paper.recovery(_traj([back], ["fell"]), 5.0, 1.0)
-    assert not fell.levitating and fell.outcome == "fell"
+    fell = paper.recovery(_traj([back], ["fell"]), 5.0, 1.0, STOPS)
+    assert not fell.levitating and fell.outcome == "fell" and fell.aloft
+    stuck = paper.recovery(_traj([np.full(t.size, 5e-3)], ["hit_solenoid"]), 5.0, 1.0, STOPS)
+    assert stuck.deviation == 0.0 and not stuck.aloft and not stuck.back(0.1e-3)
 
 
 def test_plan_checks_and_rows():

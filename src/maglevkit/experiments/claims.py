@@ -445,11 +445,15 @@ class Recovery:
         is the position before the disturbance.
     iae : float
         Integral of |z - z_before| from the disturbance to the end, m*s.
+    aloft : bool
+        Before the disturbance the magnet was off both stops (neither on its support nor
+        against the solenoid), so there was a levitating position to come back to.
     """
 
     outcome: str
     deviation: float
     iae: float
+    aloft: bool = True
 
     @property
     def levitating(self) -> bool:
@@ -457,8 +461,8 @@ class Recovery:
         return self.outcome == "levitating"
 
     def back(self, band: float) -> bool:
-        """Within ``band`` (m) of the position before, over the final window."""
-        return bool(np.isfinite(self.deviation) and self.deviation <= band)
+        """Aloft before, and within ``band`` (m) of that position over the final window."""
+        return bool(self.aloft and np.isfinite(self.deviation) and self.deviation <= band)
 
     def rejected(self, band: float) -> bool:
         """Levitating and :meth:`back` by the end."""
@@ -466,6 +470,8 @@ class Recovery:
 
     def describe(self) -> str:
         """The outcome (if not levitating) and the final deviation, in words."""
+        if not self.aloft:
+            return f"{self.outcome}, not levitating before the disturbance"
         dev = f"final |z - z_before| {_fmt(self.deviation * 1e3)} mm"
         return dev if self.levitating else f"{self.outcome}, {dev}"
 

@@ -450,22 +450,25 @@ def window_mean(traj, channel: str, t0: float, t1: float) -> np.ndarray:
 BEFORE_WINDOW = 0.5
 
 
-def recovery(traj, event_time: float, window: float) -> Recovery:
+def recovery(traj, event_time: float, window: float, stops: tuple[float, float]) -> Recovery:
     """How run 0 of ``traj`` came back to its position before ``event_time``.
 
     The position to come back to is the mean true position over the
     :data:`BEFORE_WINDOW` s before the event; ``deviation`` is the largest |z - that|
     over the last ``window`` s of the run; ``iae`` the integral of |z - that| from the
-    event to the end, m s.
+    event to the end, m s; ``aloft`` whether, over that window before, z stayed strictly
+    between ``stops`` = (z_min, z_max), m.
     """
-    before = window_mean(traj, "z", event_time - BEFORE_WINDOW, event_time)[0]
-    z, t = traj.z[0], traj.time
+    t, z = traj.time, traj.z[0]
+    pre = (t >= event_time - BEFORE_WINDOW - 1e-9) & (t < event_time - 1e-9)
+    before = float(z[pre].mean())
     end = t >= t[-1] - window - 1e-9
     after = t >= event_time - 1e-9
     return Recovery(
         str(traj.outcome[0]),
         float(np.max(np.abs(z[end] - before))),
         float(np.sum(np.abs(z[after] - before)) * (t[1] - t[0])),
+        bool(np.all((z[pre] > stops[0]) & (z[pre] < stops[1]))),
     )
 
 
@@ -491,7 +494,9 @@ def disturbance_run(rig, name: str, plan: Plan, kind: str = "spike") -> Disturba
     }[kind]
     sc = Scenario(duration=plan.event_duration, setpoint=plan.event_setpoint, **events)
     traj = run(rig, name, sc)
-    return DisturbanceRun(name, kind, traj, recovery(traj, plan.event_time, plan.recovery_window))
+    stops = (rig.stops.z_min, rig.stops.z_max)
+    rec = recovery(traj, plan.event_time, plan.recovery_window, stops)
+    return DisturbanceRun(name, kind, traj, rec)
 
 
 @dataclass(frozen=True)
