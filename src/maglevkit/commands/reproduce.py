@@ -430,8 +430,7 @@ def event_table(repro) -> Table:
                 f"Fig. 12 ({kind})",
                 LABELS[c],
                 str(d.traj.outcome[0]),
-                f"final |z - z_before| = {_num(r.deviation * 1e3)} mm, "
-                f"IAE after = {_num(r.iae * 1e3)} mm s",
+                f"{r.describe()}; IAE after = {_num(r.iae * 1e3)} mm s",
             )
         )
     for (c, kind), lr in repro.loads.items():
