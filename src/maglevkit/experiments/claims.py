@@ -96,11 +96,6 @@ class Check:
         """``"pass"``, ``"partial"`` or ``"fail"``."""
         return "pass" if self.passed else ("partial" if self.partial else "fail")
 
-    def describe(self) -> str:
-        """``name = value unit (criterion: status)`` on one line."""
-        unit = f" {self.unit}" if self.unit else ""
-        return f"{self.name} = {_fmt(self.value)}{unit} ({self.criterion}: {self.status})"
-
     def to_dict(self) -> dict:
         """A JSON-ready dict (NaN becomes None)."""
         return {

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import html
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from maglevkit.atomic import write_text
@@ -78,11 +78,7 @@ class Document:
 
     title: str
     paragraphs: tuple[str, ...] = ()
-    sections: tuple[Section, ...] = field(default_factory=tuple)
-
-    def figures(self) -> list[FigureRef]:
-        """Every figure the document names, in order."""
-        return [f for s in self.sections for f in s.figures]
+    sections: tuple[Section, ...] = ()
 
 
 _STYLE = """
