@@ -7,16 +7,19 @@ masses of a figure are the runs of one batch).
 
 =================  =====================================================================
 Fig. 10a / 10b     :func:`step_responses` of ``pd`` / ``mpd`` over set-points 1-2 mm
-Fig. 11            :func:`step_responses` of ``tdc``
+Fig. 11            :func:`step_responses` of ``tdc`` (and the alternative TDCs)
 operating range    :func:`sweep`: set-points 0.6-2.6 mm in 0.1 mm steps, :class:`HoldRule`
-Fig. 12            :func:`disturbance_runs`: a 3 mm one-sample spike on the measured
+Fig. 12            :func:`disturbance_run`: a 3 mm one-sample spike on the measured
                    position at 5 s (the paper's reading), or a force impulse
-Fig. 13            :func:`added_mass_runs`: 2.2 g from the start, or as a step at 5 s
+Fig. 13            :func:`load_run`: 2.2 g from the start, or as a step at 5 s
+Figs. 2-5          :func:`section2_data` (from :mod:`maglevkit.experiments.section2`)
+everything         :func:`reproduce`, with the claims (:func:`paper_claims`) and the
+                   sensitivity study (:mod:`maglevkit.experiments.sensitivity`)
 =================  =====================================================================
 
 The choices the paper leaves open (durations, the set-point of Figs. 12-13, the hold
 band, the force impulse) are fields of :class:`Plan` with documented defaults; see
-``docs/reproduction.md``. Every time is in s and every position in m.
+``docs/reproduction.md``. Every time is in s, every position in m, every mass in kg.
 """
 
 from __future__ import annotations
@@ -261,7 +264,7 @@ def run(rig, name: str, scenario, every: int = 1):
     ----------
     rig : Rig
     name : str
-        One of :data:`CONTROLLERS`.
+        One of :data:`ALL_CONTROLLERS`.
     scenario : Scenario
         Possibly a batch (array set-point, added mass or seed).
     every : int
@@ -479,7 +482,7 @@ def disturbance_run(rig, name: str, plan: Plan, kind: str = "spike") -> Disturba
     ----------
     rig : Rig
     name : str
-        One of :data:`CONTROLLERS`.
+        One of :data:`ALL_CONTROLLERS`.
     plan : Plan
     kind : {"spike", "impulse"}
         ``spike``: ``plan.spike`` m added to the measured position for one sample at
