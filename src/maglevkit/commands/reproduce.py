@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
 
     write_html(out / "report.html", doc)
     write_markdown(out / "report.md", doc)
-    table = table_markdown(summary_table(repro.claims))
+    table = table_markdown(summary_table(repro.claims)) + "\n\n" + verdict_counts(repro.claims)
     if args.json:
         print(json.dumps(data, indent=2))
         print(table, file=sys.stderr)
@@ -99,6 +99,15 @@ def claims_table(claims) -> Table:
         ("claim", "paper", "simulated", "tolerance", "verdict"),
         tuple((c.id, c.statement, c.simulated, c.tolerance, c.verdict) for c in claims),
     )
+
+
+def verdict_counts(claims) -> str:
+    """``"Of 7 claims: 3 reproduced, 2 partly, 2 not reproduced."`` from the verdicts."""
+    from maglevkit.experiments.claims import NOT_REPRODUCED, PARTLY, REPRODUCED
+
+    verdicts = [c.verdict for c in claims]
+    parts = ", ".join(f"{verdicts.count(v)} {v}" for v in (REPRODUCED, PARTLY, NOT_REPRODUCED))
+    return f"Of {len(verdicts)} claims: {parts}."
 
 
 def summary_table(claims) -> Table:
@@ -500,7 +509,10 @@ def build_document(
         (
             Section(
                 "Claims",
-                ("Each tolerance is printed next to the number it tests.",),
+                (
+                    verdict_counts(repro.claims),
+                    "Each tolerance is printed next to the number it tests.",
+                ),
                 (
                     claims_table(repro.claims),
                     checks_table(repro.claims),
