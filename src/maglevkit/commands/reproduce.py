@@ -410,10 +410,10 @@ def range_table(repro) -> Table:
 
 
 def sensitivity_table(rows) -> Table:
-    """One row per rung: assumptions, each controller's range, the range claims' verdicts."""
+    """One row per rung: assumptions, each controller's range, each closed-loop claim's verdict."""
     from maglevkit.experiments.paper import ALL_CONTROLLERS, LABELS
 
-    ids = ("pd-range", "mpd-range", "tdc-range")
+    ids = tuple(rows[0].claims) if rows else ()
     header = ("variant", "assumptions", *(f"{LABELS[c]} range" for c in ALL_CONTROLLERS), *ids)
     body = tuple(
         (
@@ -534,7 +534,7 @@ def build_document(
             ),
             Section("Metrics", (), (_all_metrics(repro),)),
             Section(
-                "Sensitivity: which assumptions make the range claims hold",
+                "Sensitivity: which assumptions make each claim hold",
                 (
                     "The operating-range sweep rerun on a ladder of rigs, from ideal "
                     "instruments to the base rig with a computation delay.",

@@ -13,7 +13,7 @@ Fig. 12            :func:`disturbance_run`: a 3 mm one-sample spike on the measu
                    position at 5 s (the paper's reading), or a force impulse
 Fig. 13            :func:`load_run`: 2.2 g from the start, or as a step at 5 s
 Figs. 2-5          :func:`section2_data` (from :mod:`maglevkit.experiments.section2`)
-everything         :func:`reproduce`, with the claims (:func:`paper_claims`) and the
+everything         :func:`reproduce`, with the claims (:func:`simulated_claims`) and the
                    sensitivity study (:mod:`maglevkit.experiments.sensitivity`)
 =================  =====================================================================
 
@@ -31,7 +31,13 @@ from typing import Any
 
 import numpy as np
 
-from maglevkit.experiments.claims import Load, OperatingRange, Recovery, operating_range
+from maglevkit.experiments.claims import (
+    Load,
+    OperatingRange,
+    Recovery,
+    force_theory_vs_exp,
+    operating_range,
+)
 from maglevkit.validate import in_range, positive
 
 #: The controllers of section 4, in report order; the claims are judged on these.
@@ -680,20 +686,19 @@ def tdc_claims(
     )
 
 
-def paper_claims(
+def simulated_claims(
     steps: dict[str, StepResponses],
     sweeps: dict[str, Sweep],
     disturbances: dict[tuple[str, str], DisturbanceRun],
     loads: dict[tuple[str, str], LoadRun],
-    force_theory: np.ndarray,
-    force_experiment: np.ndarray,
     plan: Plan,
 ) -> tuple:
-    """The seven claims, judged on the experiments' data by :mod:`~maglevkit.experiments.claims`.
+    """The six claims about the closed loop, judged on the experiments' data.
 
     ``pd-settling`` uses PD's step to the design point (:data:`ANCHOR`, or the step
     set-point nearest it); the range claims :func:`range_claims`; the TDC claims
-    :func:`tdc_claims` of the paper's TDC.
+    :func:`tdc_claims` of the paper's TDC. Needs ``steps["pd"]``, every sweep of
+    :data:`ALL_CONTROLLERS`, and the spike and load runs of ``tdc`` and ``mpd``.
     """
     from maglevkit.experiments import claims as c
 
@@ -709,8 +714,19 @@ def paper_claims(
         tdc_range,
         disturbance,
         added_mass,
-        c.force_theory_vs_exp(force_theory, force_experiment),
     )
+
+
+def events(rig, names, plan: Plan, kinds=("spike", "impulse")) -> tuple[dict, dict]:
+    """Figs. 12-13 for controllers ``names``: disturbance runs of ``kinds``, both loads.
+
+    Returns
+    -------
+    (disturbances, loads) : dict of (name, kind) to DisturbanceRun, and to LoadRun
+    """
+    disturbances = {(n, k): disturbance_run(rig, n, plan, k) for n in names for k in kinds}
+    loads = {(n, k): load_run(rig, n, plan, k) for n in names for k in ("start", "step")}
+    return disturbances, loads
 
 
 def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction:
@@ -746,20 +762,21 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
     for name in ALL_CONTROLLERS:
         sweeps[name] = sweep(rig, name, plan)
         done(f"operating range: {LABELS[name]} {sweeps[name].range.describe()}")
-    disturbances = {}
-    loads = {}
+    disturbances, loads = {}, {}
     for name in EVENT_CONTROLLERS:
-        for kind in ("spike", "impulse"):
-            disturbances[name, kind] = disturbance_run(rig, name, plan, kind)
-        for kind in ("start", "step"):
-            loads[name, kind] = load_run(rig, name, plan, kind)
+        d, ld = events(rig, (name,), plan)
+        disturbances |= d
+        loads |= ld
         done(f"disturbance and added mass: {LABELS[name]}")
     forces = section2_data(rig, map_grid=plan.map_grid)
     force = forces["fig5_theory_vs_eq3"]
     done("section 2: Figs. 2-5")
     study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress)
-    judged = paper_claims(steps, sweeps, disturbances, loads, force.theory, force.experiment, plan)
-    base = "judged on the base rig only"
+    judged = (
+        *simulated_claims(steps, sweeps, disturbances, loads, plan),
+        force_theory_vs_exp(force.theory, force.experiment),
+    )
+    base = "not a closed-loop claim: judged on the rig's two force laws"
     judged = tuple(
         replace(
             claim,

@@ -1,16 +1,16 @@
-"""Which modelling assumptions make the range claims hold: the sweep under rig variants.
+"""Which modelling assumptions make each claim hold: the experiments under rig variants.
 
 Claim 1 (PD holds at about 1.2 mm and fails above about 1.4 mm) depends on effects the
 paper does not model (``paper/NOTES.md``, "A warning about claim 1"): the Hall sensor's
 non-linearity and range, noise, quantization, actuator saturation and delay. This module
 reruns the operating-range sweep of :func:`maglevkit.experiments.paper.sweep` for each
-controller on a ladder of rigs, from ideal instruments to the paper's rig and beyond, and
-judges the range claims on each.
+controller, PD's step responses and the Fig. 12-13 runs on a ladder of rigs, from ideal
+instruments to the paper's rig and beyond, and judges the six closed-loop claims on each.
 
 Each variant is a set of changes to the base rig by dotted parameter path
 (:meth:`maglevkit.plant.Rig.with_`); the controllers are redesigned for each variant by
-:func:`~maglevkit.control.design.default_controllers` (the gains depend only on the force
-law and the mass, so they are the same on every rung).
+:func:`~maglevkit.control.design.default_controllers` (the gains follow from the force law,
+the mass and the sampling time, the command limits from the amplifier).
 """
 
 from __future__ import annotations
@@ -19,7 +19,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from maglevkit.experiments import claims
-from maglevkit.experiments.paper import ALL_CONTROLLERS, Plan, Sweep, range_claims, sweep
+from maglevkit.experiments.paper import (
+    ALL_CONTROLLERS,
+    Plan,
+    Sweep,
+    events,
+    simulated_claims,
+    step_responses,
+    sweep,
+)
 
 _IDEAL_SENSOR = {"sensor.kind": "ideal", "sensor.noise_std": 0.0, "adc.quantize": False}
 _QUIET_HALL = {"sensor.noise_std": 0.0, "adc.quantize": False}
@@ -116,8 +124,8 @@ class Row:
     sweeps : dict of str to Sweep
         Per controller.
     claims : dict of str to Claim
-        The range claims (``pd-range``, ``mpd-range``, ``tdc-range``) judged on this
-        variant by :func:`~maglevkit.experiments.paper.range_claims`.
+        The six closed-loop claims (all but ``force-theory-vs-exp``) judged on this
+        variant by :func:`~maglevkit.experiments.paper.simulated_claims`.
     """
 
     variant: Variant
@@ -142,7 +150,11 @@ def variant_rig(rig, variant: Variant):
 
 
 def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=None) -> list[Row]:
-    """Sweep every controller on every variant of ``rig``.
+    """Sweep every controller on every variant of ``rig``, and judge the closed-loop claims.
+
+    Per variant: the sweep of every controller, PD's step responses (for
+    ``pd-settling``) and the paper's disturbance (the spike) and both loads for TDC and
+    the modified PD, then :func:`~maglevkit.experiments.paper.simulated_claims`.
 
     Parameters
     ----------
@@ -163,14 +175,17 @@ def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=No
     for v in variants:
         r = variant_rig(rig, v)
         sweeps = {name: sweep(r, name, plan) for name in ALL_CONTROLLERS}
-        rows.append(Row(v, sweeps, {c.id: c for c in range_claims(sweeps)}))
+        steps = {"pd": step_responses(r, "pd", plan)}
+        disturbances, loads = events(r, ("tdc", "mpd"), plan, kinds=("spike",))
+        judged = simulated_claims(steps, sweeps, disturbances, loads, plan)
+        rows.append(Row(v, sweeps, {c.id: c for c in judged}))
         if progress is not None:
             progress.step(f"sensitivity: {v.name}")
     return rows
 
 
 def assumptions(rows: list[Row], claim_id: str) -> str:
-    """Under which rungs a range claim is reproduced, partly or not: one sentence."""
+    """Under which rungs a claim is reproduced, partly or not: one sentence."""
     by: dict[str, list[str]] = {}
     for row in rows:
         by.setdefault(row.claims[claim_id].verdict, []).append(row.variant.name)
