@@ -120,7 +120,7 @@ def test_a_failing_run_leaves_earlier_results(quick, tmp_path, monkeypatch, caps
         main(["reproduce", "--quick", "--out", str(out)])
     for name, text in old.items():
         assert (out / name).read_text() == text
-    assert not [p for p in out.rglob(".*") if p.is_file()]  # no temporary files left
+    assert sorted(p.name for p in out.iterdir()) == sorted(old)  # no new figure, no staging
 
     monkeypatch.setattr(figures, "write_figure", real)
     assert main(["reproduce", "--quick", "--out", str(out)]) == 0

@@ -7,9 +7,10 @@ the sensitivity study) and section 2's figures, then writes into DIR::
     figures/<name>.png  figures/<name>.csv     (section 4 and the sensitivity study)
     forces/...                                 (section 2's figures, PNG + CSV)
 
-All the computing happens before the first file is written, and every file is written
-whole or not at all (:mod:`maglevkit.atomic`), so a run that fails part-way leaves the
-earlier results as they were. Progress goes to stderr; the claims table to stdout at
+All the computing happens before the first file is written; every file is then written
+whole (:mod:`maglevkit.atomic`) into a staging directory inside DIR, and only when all of
+them are there are they moved into place (:func:`staged`), so a run that fails part-way
+leaves the earlier results as they were. Progress goes to stderr; the claims table to stdout at
 the end, or, with ``--json``, ``claims.json`` to stdout instead. No physics lives here:
 this module arranges the experiments' numbers into files.
 """
@@ -17,9 +18,14 @@ this module arranges the experiments' numbers into files.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
+import shutil
 import sys
+import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -65,16 +71,17 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
 
     out = Path(args.out)
-    figures = write_figures(repro, out / "figures", out)
-    forces = section2_figures(repro.section2, out / "forces", out)
-    doc = build_document(repro, figures, forces, elapsed, args)
     data = claims_json(repro, elapsed, args)
-    write_text(out / "claims.json", json.dumps(data, indent=2) + "\n")
-    from maglevkit.report.html import write_html
-    from maglevkit.report.markdown import table_markdown, write_markdown
+    with staged(out) as stage:
+        figures = write_figures(repro, stage / "figures", stage)
+        forces = section2_figures(repro.section2, stage / "forces", stage)
+        doc = build_document(repro, figures, forces, elapsed, args)
+        write_text(stage / "claims.json", json.dumps(data, indent=2) + "\n")
+        from maglevkit.report.html import write_html
+        from maglevkit.report.markdown import table_markdown, write_markdown
 
-    write_html(out / "report.html", doc)
-    write_markdown(out / "report.md", doc)
+        write_html(stage / "report.html", doc)
+        write_markdown(stage / "report.md", doc)
     table = table_markdown(summary_table(repro.claims)) + "\n\n" + verdict_counts(repro.claims)
     if args.json:
         print(json.dumps(data, indent=2))
@@ -86,6 +93,26 @@ def run(args: argparse.Namespace) -> int:
             f"({elapsed:.1f} s)"
         )
     return 0
+
+
+@contextlib.contextmanager
+def staged(out: Path) -> Iterator[Path]:
+    """A fresh staging directory inside ``out``; on success its files replace ``out``'s.
+
+    Every output file is first written whole into the staging directory; only when all
+    of them exist are they moved into ``out``, one rename each. If the body raises, the
+    staging directory is removed and ``out`` is left exactly as it was.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out))
+    try:
+        yield stage
+        for f in sorted(p for p in stage.rglob("*") if p.is_file()):
+            target = out / f.relative_to(stage)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(f, target)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 # --------------------------------------------------------------------------------------
