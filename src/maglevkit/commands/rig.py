@@ -14,8 +14,9 @@ def add_parser(subparsers) -> None:
         "Edit the file and load it with Rig.from_toml.",
     )
     p.add_argument("--out", metavar="FILE", help="write the TOML to FILE instead of stdout")
-    p.add_argument("--ideal", action="store_true",
-                   help="the rig with ideal instruments (Rig.ideal())")
+    p.add_argument(
+        "--ideal", action="store_true", help="the rig with ideal instruments (Rig.ideal())"
+    )
     p.set_defaults(func=run)
 
 
