@@ -48,36 +48,16 @@ def _current(text: str) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Validate the options, compute the five figures, write them, print where they are."""
-    from maglevkit.experiments import section2
-    from maglevkit.report import section2_plots as plots
+    from maglevkit.experiments.paper import section2_data
+    from maglevkit.plant import Rig
+    from maglevkit.report.section2_plots import write_section2
 
     current = _current(args.current)
-    out = Path(args.out)
-    jobs = [
-        (
-            "fig2a_levitation",
-            "Fig. 2a: levitation force at x = y = 0",
-            section2.fig2a_levitation,
-            plots.write_line_figure,
-        ),
-        (
-            "fig2b_stabilizing",
-            "Fig. 2b: stabilizing force at y = 0, top face z = -14.5 mm",
-            section2.fig2b_stabilizing,
-            plots.write_line_figure,
-        ),
-        ("fig3_map_z_moment", "Fig. 3", section2.fig3_map, plots.write_map_figure),
-        ("fig4_map_x_moment", "Fig. 4", section2.fig4_map, plots.write_map_figure),
-        (
-            "fig5_theory_vs_eq3",
-            "Fig. 5: theoretical and experimental force",
-            section2.fig5_comparison,
-            plots.write_comparison_figure,
-        ),
-    ]
-    progress = Progress(len(jobs))
-    for stem, title, compute, write in jobs:
-        png, csv = write(compute(current), out, stem, title)
-        progress.step(stem)
+    progress = Progress(2)
+    data = section2_data(Rig.paper(), current)
+    progress.step("computed Figs. 2a, 2b, 3, 4, 5")
+    written = write_section2(data, Path(args.out))
+    progress.step("wrote the figures")
+    for _title, png, csv in written:
         print(f"wrote {png} ({csv.name} beside it)")
     return 0

@@ -327,42 +327,22 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
     return refs
 
 
-#: Section 2's figures: file stem -> (title, name of the writer in
-#: :mod:`maglevkit.report.section2_plots`), as ``maglev forces`` writes them.
-SECTION2 = {
-    "fig2a_levitation": ("Fig. 2a: levitation force at x = y = 0", "write_line_figure"),
-    "fig2b_stabilizing": (
-        "Fig. 2b: stabilizing force at y = 0, top face z = -14.5 mm",
-        "write_line_figure",
-    ),
-    "fig3_map_z_moment": ("Fig. 3", "write_map_figure"),
-    "fig4_map_x_moment": ("Fig. 4", "write_map_figure"),
-    "fig5_theory_vs_eq3": (
-        "Fig. 5: theoretical and experimental force",
-        "write_comparison_figure",
-    ),
-}
-
-
 def section2_figures(data: dict, folder: Path, root: Path) -> list[FigureRef]:
     """Write section 2's figures (PNG + CSV) into ``folder``; refs relative to ``root``.
 
     ``data`` is :attr:`Reproduction.section2`; the drawing is
-    :mod:`maglevkit.report.section2_plots`'.
+    :func:`maglevkit.report.section2_plots.write_section2`, as ``maglev forces`` does it.
     """
-    from maglevkit.report import section2_plots
+    from maglevkit.report.section2_plots import write_section2
 
-    refs = []
-    for stem, (title, writer) in SECTION2.items():
-        png, csv = getattr(section2_plots, writer)(data[stem], folder, stem, title)
-        refs.append(
-            FigureRef(
-                Path(png).relative_to(root).as_posix(),
-                title,
-                Path(csv).relative_to(root).as_posix(),
-            )
+    return [
+        FigureRef(
+            Path(png).relative_to(root).as_posix(),
+            title,
+            Path(csv).relative_to(root).as_posix(),
         )
-    return refs
+        for title, png, csv in write_section2(data, folder)
+    ]
 
 
 # --------------------------------------------------------------------------------------

@@ -124,3 +124,29 @@ def write_comparison_figure(
         [data.gap, data.theory, data.experiment],
     )
     return png, csv
+
+
+#: Section 2's figures: file stem -> (title, writer). The stems are the keys of
+#: :func:`maglevkit.experiments.paper.section2_data`.
+SECTION2_FIGURES = {
+    "fig2a_levitation": ("Fig. 2a: levitation force at x = y = 0", write_line_figure),
+    "fig2b_stabilizing": (
+        "Fig. 2b: stabilizing force at y = 0, top face z = -14.5 mm",
+        write_line_figure,
+    ),
+    "fig3_map_z_moment": ("Fig. 3", write_map_figure),
+    "fig4_map_x_moment": ("Fig. 4", write_map_figure),
+    "fig5_theory_vs_eq3": ("Fig. 5: theoretical and experimental force", write_comparison_figure),
+}
+
+
+def write_section2(data: dict, out_dir: str | os.PathLike) -> list[tuple[str, Path, Path]]:
+    """Write every section 2 figure of ``data`` (stem -> data object) into ``out_dir``.
+
+    Returns ``(title, png, csv)`` for each figure, in :data:`SECTION2_FIGURES` order.
+    """
+    written = []
+    for stem, (title, writer) in SECTION2_FIGURES.items():
+        png, csv = writer(data[stem], out_dir, stem, title)
+        written.append((title, png, csv))
+    return written

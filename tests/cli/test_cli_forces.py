@@ -47,7 +47,7 @@ def _coarse(full, magnet):
         "fig5_comparison": {"gaps": [0.0, 0.005]},
     }[full.__name__]
 
-    def run(current):
-        return full(current, magnet=magnet, **grids)
+    def run(current, **kwargs):
+        return full(current, magnet=magnet, **{**kwargs, **grids})
 
     return run
