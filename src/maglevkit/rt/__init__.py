@@ -1,0 +1,27 @@
+"""Run a designed controller on a rig in real time: the driver protocol, the loop, the log.
+
+>>> from maglevkit.rt import FakeClock, SimulatedIO, run          # doctest: +SKIP
+>>> clock = FakeClock()                                            # doctest: +SKIP
+>>> log = run(pd, SimulatedIO(rig, clock), rig, 1.5e-3, 2.0, clock=clock)  # doctest: +SKIP
+>>> log.stop_reason, log.jitter_max                                # doctest: +SKIP
+
+See ``docs/realtime.md``.
+"""
+
+from maglevkit.rt.clock import Clock, FakeClock, PerfClock
+from maglevkit.rt.io import Chain, Driver, SimulatedIO
+from maglevkit.rt.loop import STOP_REASONS, RunLog, Sample, default_window, run
+
+__all__ = [
+    "STOP_REASONS",
+    "Chain",
+    "Clock",
+    "Driver",
+    "FakeClock",
+    "PerfClock",
+    "RunLog",
+    "Sample",
+    "SimulatedIO",
+    "default_window",
+    "run",
+]
