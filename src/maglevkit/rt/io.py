@@ -147,7 +147,9 @@ class SimulatedIO:
         self.q = float(kernels.actuate(self._chain.ap, 0.0))
         self.closed = False
         self._t: float | None = None
+        # Compile (or load) every kernel now, not inside the first sample period.
         _advance(self._pp, self.z, self.v, self.i, self.q, self._h, 0, *self._stops)
+        kernels.sensor_voltage(self._chain.sp, self.z, self.i)
 
     def _catch_up(self) -> None:
         """Integrate the plant from the last call to ``clock.now()``."""

@@ -16,6 +16,7 @@ the run, the last write is 0 A and the driver is closed.
 
 from __future__ import annotations
 
+import gc
 import math
 import os
 from collections.abc import Callable
@@ -171,7 +172,7 @@ def run(
     clock: Clock | None = None,
     on_sample: Callable[[Sample], Any] | None = None,
     window: tuple[float, float] | None = None,
-    max_late: float = 2.0,
+    max_late: float = 10.0,
 ) -> RunLog:
     """Run ``controller`` on the rig behind ``io`` in real time for ``duration`` s.
 
@@ -221,6 +222,8 @@ def run(
     rows = np.full((len(COLUMNS), n_t), np.nan)
     count = missed = k = 0
     reason = "completed"
+    collecting = gc.isenabled()
+    gc.disable()  # a collection pass can take longer than a sample period
     t0 = clock.now()
     try:
         while k < n_t:
@@ -261,6 +264,8 @@ def run(
             io.write(chain.volts(0.0))
         finally:
             io.close()
+            if collecting:
+                gc.enable()
     return RunLog(
         *(col[:count].copy() for col in rows),
         missed=missed,

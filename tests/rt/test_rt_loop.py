@@ -1,0 +1,169 @@
+"""The real-time loop on the simulated rig with a fake clock: agreement with the simulator,
+missed deadlines, the safety stop, Ctrl-C, the log file."""
+
+import numpy as np
+import pytest
+
+from maglevkit.control.design import default_controllers
+from maglevkit.errors import MaglevError
+from maglevkit.plant import Rig
+from maglevkit.rt import Driver, FakeClock, RunLog, SimulatedIO, run
+from maglevkit.sim import Scenario, simulate
+
+SETPOINT = 1.5e-3  # m
+DURATION = 1.5  # s
+
+
+def _step(rig):
+    """The simulator's reference: 0 before the control start, then the set-point, m."""
+    return lambda t: SETPOINT if t >= rig.control_start else 0.0
+
+
+def _run(rig, controller, duration=DURATION, **kwargs):
+    clock = FakeClock()
+    io = SimulatedIO(rig, clock)
+    return run(controller, io, rig, _step(rig), duration, clock=clock, **kwargs), io
+
+
+@pytest.mark.parametrize("rig_name", ["ideal", "paper, noise-free"])
+def test_loop_repeats_the_simulator(rig_name, ideal_rig, ideal_pd):
+    """Same rig, same designed PD, no noise: the loop's readings and commands are the
+    simulator's y and u to 1e-12 m and 1e-12 A (they agree bit for bit)."""
+    if rig_name == "ideal":
+        rig, pd = ideal_rig, ideal_pd
+    else:
+        rig = Rig.paper().with_(**{"sensor.noise_std": 0.0})
+        pd = default_controllers(rig)["pd"]
+    traj = simulate(rig, pd, Scenario(duration=DURATION, setpoint=SETPOINT))
+    log, io = _run(rig, pd)
+    assert traj.z[0].max() > 1e-3  # the magnet lifted: a closed-loop run, not a rest
+    assert log.stop_reason == "completed" and log.missed == 0
+    np.testing.assert_allclose(log.time, traj.time, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(log.reading, traj.y[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(log.command, traj.u[0], rtol=0, atol=1e-12)
+    assert np.all(log.command[: round(rig.control_start / rig.sample_time)] == 0.0)
+    assert abs(io.z - traj.z[0, -1]) < 1e-12  # the true position, read from the driver
+    assert log.jitter_max == 0.0
+
+
+def test_a_late_sample_skips_deadlines(ideal_rig, ideal_pd):
+    clock = FakeClock()
+    io = SimulatedIO(ideal_rig, clock)
+    ts = ideal_rig.sample_time
+
+    def slow(sample):
+        if sample.index == 800:
+            clock.advance(2.5 * ts)  # sample 801 is read 1.5 Ts late: skipped
+
+    log = run(ideal_pd, io, ideal_rig, SETPOINT, 1.0, clock=clock, on_sample=slow)
+    assert log.stop_reason == "completed"
+    assert log.missed == 1
+    assert log.time.size == round(1.0 / ts) + 1 - 1
+    k = np.searchsorted(log.time, 800 * ts)
+    assert log.time[k + 1] == pytest.approx(802 * ts)
+    assert log.lateness[k + 1] == pytest.approx(0.5 * ts)
+    assert log.jitter_max == pytest.approx(0.5 * ts)
+    assert log.jitter_median == 0.0
+
+
+def _recording(io):
+    """``io`` with every written voltage kept in ``io.written``."""
+    io.written = []
+    write = io.write
+
+    def record(volts):
+        io.written.append(volts)
+        write(volts)
+
+    io.write = record
+    return io
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "reason"),
+    [({"window": (-1e-3, 1.0e-3)}, "out_of_window"), ({"max_late": 3.0}, "overrun")],
+)
+def test_safety_stop_commands_zero(kwargs, reason, ideal_rig, ideal_pd):
+    clock = FakeClock()
+    io = _recording(SimulatedIO(ideal_rig, clock))
+    ts = ideal_rig.sample_time
+
+    def stall(sample):
+        if sample.index == 700:
+            clock.advance(5 * ts)
+
+    log = run(ideal_pd, io, ideal_rig, SETPOINT, DURATION, clock=clock, on_sample=stall, **kwargs)
+    assert log.stop_reason == reason
+    assert log.time[-1] < DURATION
+    assert np.any(log.command > 0.1)  # it was levitating
+    assert io.written[-1] == 0.0 and io.i == 0.0 and io.closed
+    if reason == "out_of_window":
+        assert log.reading[-1] > 1.0e-3 and log.command[-1] == 0.0
+        assert log.reading[-2] <= 1.0e-3
+    else:
+        assert log.time[-1] == pytest.approx(700 * ts)
+
+
+def test_keyboard_interrupt_leaves_zero_amps(ideal_rig, ideal_pd):
+    clock = FakeClock()
+    io = _recording(SimulatedIO(ideal_rig, clock))
+
+    def ctrl_c(sample):
+        if sample.index == 900:
+            raise KeyboardInterrupt
+
+    log = run(ideal_pd, io, ideal_rig, SETPOINT, DURATION, clock=clock, on_sample=ctrl_c)
+    assert log.stop_reason == "interrupted"
+    assert log.time.size == 901 and log.command[-1] > 0.1
+    assert io.written[-1] == 0.0 and io.q == 0.0 and io.i == 0.0 and io.closed
+    with pytest.raises(MaglevError, match="closed"):
+        io.read()
+
+
+def test_an_error_in_the_loop_still_stops_the_coil(ideal_rig, ideal_pd):
+    clock = FakeClock()
+    io = _recording(SimulatedIO(ideal_rig, clock))
+
+    def broken(sample):
+        if sample.index == 600:
+            raise RuntimeError("driver fault")
+
+    with pytest.raises(RuntimeError, match="driver fault"):
+        run(ideal_pd, io, ideal_rig, SETPOINT, DURATION, clock=clock, on_sample=broken)
+    assert io.written[-1] == 0.0 and io.closed
+
+
+def test_log_round_trips(tmp_path, ideal_rig, ideal_pd):
+    log, _ = _run(ideal_rig, ideal_pd, duration=0.6)
+    back = RunLog.load(log.save(tmp_path / "log.csv"))
+    for name in ("time", "reading", "reference", "command", "lateness"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(log, name))
+    assert (back.missed, back.stop_reason, back.sample_time, back.control_start) == (
+        log.missed,
+        log.stop_reason,
+        log.sample_time,
+        log.control_start,
+    )
+
+
+def test_simulated_io_is_a_driver_and_the_controller_is_untouched(ideal_rig, ideal_pd):
+    assert isinstance(SimulatedIO(ideal_rig, FakeClock()), Driver)
+    before = ideal_pd.state
+    _run(ideal_rig, ideal_pd, duration=0.6)
+    np.testing.assert_array_equal(ideal_pd.state, before)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"duration": -1.0}, "duration"),
+        ({"max_late": 0.0}, "max_late"),
+        ({"window": (2e-3, 1e-3)}, "window"),
+        ({"reference": float("nan")}, "reference"),
+    ],
+)
+def test_bad_arguments(kwargs, words, ideal_rig, ideal_pd):
+    clock = FakeClock()
+    args = {"reference": SETPOINT, "duration": 1.0, **kwargs}
+    with pytest.raises(MaglevError, match=words):
+        run(ideal_pd, SimulatedIO(ideal_rig, clock), ideal_rig, clock=clock, **args)
