@@ -15,7 +15,7 @@ from maglevkit import __version__
 from maglevkit.errors import MaglevError
 
 #: Subcommands in the order ``maglev --help`` lists them.
-COMMANDS: list[str] = ["forces", "rig", "design", "simulate", "reproduce"]
+COMMANDS: list[str] = ["forces", "rig", "design", "simulate", "reproduce", "run"]
 
 
 class _Parser(argparse.ArgumentParser):
