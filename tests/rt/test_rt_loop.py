@@ -64,6 +64,7 @@ def test_a_late_sample_skips_deadlines(ideal_rig, ideal_pd):
     assert log.lateness[k + 1] == pytest.approx(0.5 * ts)
     assert log.jitter_max == pytest.approx(0.5 * ts)
     assert log.jitter_median == 0.0
+    assert log.worst_lateness == pytest.approx(1.5 * ts)
 
 
 def _recording(io):
@@ -138,12 +139,8 @@ def test_log_round_trips(tmp_path, ideal_rig, ideal_pd):
     back = RunLog.load(log.save(tmp_path / "log.csv"))
     for name in ("time", "reading", "reference", "command", "lateness"):
         np.testing.assert_array_equal(getattr(back, name), getattr(log, name))
-    assert (back.missed, back.stop_reason, back.sample_time, back.control_start) == (
-        log.missed,
-        log.stop_reason,
-        log.sample_time,
-        log.control_start,
-    )
+    for name in ("missed", "worst_lateness", "stop_reason", "sample_time", "control_start"):
+        assert getattr(back, name) == getattr(log, name)
 
 
 def test_simulated_io_is_a_driver_and_the_controller_is_untouched(ideal_rig, ideal_pd):

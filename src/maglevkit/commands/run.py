@@ -135,7 +135,10 @@ def run(args: argparse.Namespace) -> int:
     )
     ts_us = rig.sample_time * 1e6
     print(f"samples: {log.time.size} at Ts = {ts_us:g} us, missed deadlines: {log.missed}")
-    print(f"lateness: median {log.jitter_median * 1e6:.1f} us, max {log.jitter_max * 1e6:.1f} us")
+    print(
+        f"lateness: median {log.jitter_median * 1e6:.1f} us, max {log.jitter_max * 1e6:.1f} us, "
+        f"worst wake-up {log.worst_lateness * 1e6:.1f} us"
+    )
     print(f"stop: {log.stop_reason} at {log.time[-1]:.3f} s" if log.time.size else "stop: none")
     if log.time.size:
         print(f"final reading: {log.reading[-1] * 1e3:.4f} mm (set-point {setpoint:g} mm)")

@@ -45,6 +45,9 @@ COLUMNS = {
     "lateness": "s",
 }
 
+#: The scalars a saved log keeps in its ``# key: value`` lines.
+_META = ("missed", "worst_lateness", "stop_reason", "sample_time", "control_start")
+
 #: Below the support, m, the default window still accepts a reading (sensor noise at rest).
 WINDOW_MARGIN = 1e-3
 
@@ -95,6 +98,9 @@ class RunLog:
         Read time minus deadline, s.
     missed : int
         Deadlines skipped because the loop was a period or more late.
+    worst_lateness : float
+        The largest lateness of any wake-up, s, skipped deadlines included (the lateness
+        of an executed sample is below Ts by construction; this one is not).
     stop_reason : str
         One of :data:`STOP_REASONS`.
     sample_time : float
@@ -109,6 +115,7 @@ class RunLog:
     command: np.ndarray
     lateness: np.ndarray
     missed: int
+    worst_lateness: float
     stop_reason: str
     sample_time: float
     control_start: float
@@ -126,12 +133,11 @@ class RunLog:
     def save(self, path: str | os.PathLike) -> Path:
         """Write the log as CSV, whole or not at all.
 
-        ``# key: value`` lines for ``missed``, ``stop_reason``, ``sample_time`` and
-        ``control_start``, then a header of :data:`COLUMNS` and one row per sample (SI
-        units, floats by ``repr``).
+        ``# key: value`` lines for ``missed``, ``worst_lateness``, ``stop_reason``,
+        ``sample_time`` and ``control_start``, then a header of :data:`COLUMNS` and one
+        row per sample (SI units, floats by ``repr``).
         """
-        meta = {k: getattr(self, k) for k in ("missed", "stop_reason", "sample_time")}
-        meta["control_start"] = self.control_start
+        meta = {k: getattr(self, k) for k in _META}
         lines = [f"# {k}: {v}" for k, v in meta.items()]
         lines.append(",".join(COLUMNS))
         data = np.column_stack([getattr(self, name) for name in COLUMNS])
@@ -150,6 +156,7 @@ class RunLog:
         return cls(
             *data.T,
             missed=int(meta["missed"]),
+            worst_lateness=float(meta["worst_lateness"]),
             stop_reason=meta["stop_reason"],
             sample_time=float(meta["sample_time"]),
             control_start=float(meta["control_start"]),
@@ -221,6 +228,7 @@ def run(
 
     rows = np.full((len(COLUMNS), n_t), np.nan)
     count = missed = k = 0
+    worst = 0.0
     reason = "completed"
     collecting = gc.isenabled()
     gc.disable()  # a collection pass can take longer than a sample period
@@ -230,6 +238,7 @@ def run(
             deadline = t0 + k * ts
             clock.sleep_until(deadline)
             late = clock.now() - deadline
+            worst = max(worst, late)
             if late > max_late * ts:
                 reason = "overrun"
                 break
@@ -269,6 +278,7 @@ def run(
     return RunLog(
         *(col[:count].copy() for col in rows),
         missed=missed,
+        worst_lateness=worst,
         stop_reason=reason,
         sample_time=ts,
         control_start=float(rig.control_start),
