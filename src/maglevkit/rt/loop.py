@@ -189,7 +189,8 @@ def run(
         One run's parameters. It is not modified: the loop runs a copy, reset with the
         first reading.
     io : Driver
-        The rig's channels (:mod:`maglevkit.rt.io`); the loop closes it at the end.
+        The rig's channels (:mod:`maglevkit.rt.io`). Once the arguments are checked, the
+        loop owns it: it ends with the volts of 0 A written and ``io.close()``.
     rig : maglevkit.plant.Rig
         Sample time, control start, and the conversions (:class:`~maglevkit.rt.io.Chain`).
     reference : float or callable
@@ -272,9 +273,11 @@ def run(
         try:
             io.write(chain.volts(0.0))
         finally:
-            io.close()
-            if collecting:
-                gc.enable()
+            try:
+                io.close()
+            finally:
+                if collecting:
+                    gc.enable()
     return RunLog(
         *(col[:count].copy() for col in rows),
         missed=missed,
