@@ -21,11 +21,11 @@ from __future__ import annotations
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-from numba import njit
 
 from maglevkit.errors import MaglevError
 from maglevkit.plant import kernels
 from maglevkit.rt.clock import Clock
+from maglevkit.sim.stepper import advance
 from maglevkit.validate import integer
 
 #: Relative difference below which an integration step counts as the nominal ``Ts/substeps``.
@@ -71,35 +71,6 @@ class Chain:
     def amps(self, volts: float) -> float:
         """D/A ``volts`` V -> the current command they stand for, A (inverse of :meth:`volts`)."""
         return float(volts) / self.volts_per_amp
-
-
-@njit(cache=True)
-def _advance(pp, z, v, i, q, h, n, z_lo, z_hi):
-    """``n`` classical RK4 steps of ``h`` s of ``kernels.derivs`` with output ``q`` held.
-
-    No external force, no added mass; after each step ``z`` m is clamped to the stops
-    ``[z_lo, z_hi]`` and a velocity into a stop is zeroed, as in the simulator's engine.
-    Returns the new ``(z, v, i)`` in m, m/s, A.
-    """
-    for _ in range(n):
-        d1z, d1v, d1i = kernels.derivs(pp, z, v, i, q, 0.0, 0.0)
-        d2z, d2v, d2i = kernels.derivs(
-            pp, z + 0.5 * h * d1z, v + 0.5 * h * d1v, i + 0.5 * h * d1i, q, 0.0, 0.0
-        )
-        d3z, d3v, d3i = kernels.derivs(
-            pp, z + 0.5 * h * d2z, v + 0.5 * h * d2v, i + 0.5 * h * d2i, q, 0.0, 0.0
-        )
-        d4z, d4v, d4i = kernels.derivs(pp, z + h * d3z, v + h * d3v, i + h * d3i, q, 0.0, 0.0)
-        z += h / 6.0 * (d1z + 2.0 * d2z + 2.0 * d3z + d4z)
-        v += h / 6.0 * (d1v + 2.0 * d2v + 2.0 * d3v + d4v)
-        i += h / 6.0 * (d1i + 2.0 * d2i + 2.0 * d3i + d4i)
-        if z <= z_lo:
-            z = z_lo
-            v = max(v, 0.0)
-        elif z >= z_hi:
-            z = z_hi
-            v = min(v, 0.0)
-    return z, v, i
 
 
 class SimulatedIO:
@@ -148,7 +119,7 @@ class SimulatedIO:
         self.closed = False
         self._t: float | None = None
         # Compile (or load) every kernel now, not inside the first sample period.
-        _advance(self._pp, self.z, self.v, self.i, self.q, self._h, 0, *self._stops)
+        advance(self._pp, self.z, self.v, self.i, self.q, 0.0, 0.0, self._h, 0, *self._stops)
         kernels.sensor_voltage(self._chain.sp, self.z, self.i)
 
     def _catch_up(self) -> None:
@@ -164,8 +135,8 @@ class SimulatedIO:
             # step then, so a run on a fake clock repeats the simulator's arithmetic.
             if abs(h - self._h) <= _GRID_TOLERANCE * self._h:
                 h = self._h
-            self.z, self.v, self.i = _advance(
-                self._pp, self.z, self.v, self.i, self.q, h, n, *self._stops
+            self.z, self.v, self.i = advance(
+                self._pp, self.z, self.v, self.i, self.q, 0.0, 0.0, h, n, *self._stops
             )
         self._t = now if self._t is None else max(self._t, now)
 

@@ -27,9 +27,10 @@ import numpy as np
 from numba import njit
 
 from maglevkit.errors import MaglevError
-from maglevkit.plant.kernels import actuate, derivs, measure
+from maglevkit.plant.kernels import actuate, measure
 from maglevkit.sim.metrics import Metrics, step_metrics
 from maglevkit.sim.scenario import Scenario, sample_index
+from maglevkit.sim.stepper import advance
 from maglevkit.sim.trajectory import CHANNELS, OUTCOMES, Trajectory
 from maglevkit.validate import in_range, integer, positive
 
@@ -222,24 +223,7 @@ def _loop(
                 break
             f = force[0, j]
             dm = mass_k[j]
-            for _ in range(substeps):
-                d1z, d1v, d1i = derivs(pp, z, v, i, q, f, dm)
-                d2z, d2v, d2i = derivs(
-                    pp, z + 0.5 * h * d1z, v + 0.5 * h * d1v, i + 0.5 * h * d1i, q, f, dm
-                )
-                d3z, d3v, d3i = derivs(
-                    pp, z + 0.5 * h * d2z, v + 0.5 * h * d2v, i + 0.5 * h * d2i, q, f, dm
-                )
-                d4z, d4v, d4i = derivs(pp, z + h * d3z, v + h * d3v, i + h * d3i, q, f, dm)
-                z += h / 6.0 * (d1z + 2.0 * d2z + 2.0 * d3z + d4z)
-                v += h / 6.0 * (d1v + 2.0 * d2v + 2.0 * d3v + d4v)
-                i += h / 6.0 * (d1i + 2.0 * d2i + 2.0 * d3i + d4i)
-                if z <= z_lo:
-                    z = z_lo
-                    v = max(v, 0.0)
-                elif z >= z_hi:
-                    z = z_hi
-                    v = min(v, 0.0)
+            z, v, i = advance(pp, z, v, i, q, f, dm, h, substeps, z_lo, z_hi)
             if not (
                 np.isfinite(z)
                 and np.isfinite(v)
