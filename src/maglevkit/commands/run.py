@@ -14,6 +14,7 @@ import importlib
 import re
 from typing import Any
 
+from maglevkit.commands.options import add_run_options, number, run_options
 from maglevkit.errors import MaglevError
 from maglevkit.validate import positive
 
@@ -37,10 +38,7 @@ def add_parser(subparsers) -> None:
         "leaves the window or a sample is more than --max-late periods late. Ctrl-C stops "
         "it the same way.",
     )
-    p.add_argument("--controller", required=True, help="pd, mpd, tdc, tdc-obs-rate or tdc-fd")
-    p.add_argument("--setpoint", required=True, metavar="MM", help="set-point, mm above rest")
-    p.add_argument("--duration", default="5", metavar="S", help="run length, s (default 5)")
-    p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
+    add_run_options(p, default_duration="5")
     p.add_argument("--driver", default="sim", metavar="DRIVER", help=_HELP_DRIVER)
     p.add_argument(
         "--window",
@@ -57,13 +55,6 @@ def add_parser(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _number(option: str, text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise MaglevError(f"{option} must be a number; got {text!r}") from None
-
-
 def parse_window(text: str | None) -> tuple[float, float] | None:
     """``"LO:HI"`` in mm -> ``(lo, hi)`` in m (None stays None)."""
     if text is None:
@@ -71,7 +62,7 @@ def parse_window(text: str | None) -> tuple[float, float] | None:
     lo, sep, hi = text.partition(":")
     if not sep:
         raise MaglevError(f"--window must be LO:HI in mm, e.g. 0:4; got {text!r}")
-    lo_mm, hi_mm = _number("--window LO", lo), _number("--window HI", hi)
+    lo_mm, hi_mm = number("--window LO", lo), number("--window HI", hi)
     if not lo_mm < hi_mm:
         raise MaglevError(f"--window must have LO < HI; got {text!r}")
     return lo_mm * 1e-3, hi_mm * 1e-3
@@ -97,28 +88,21 @@ def load_driver(spec: str) -> type:
 
 def run(args: argparse.Namespace) -> int:
     """Validate the options, build the controller and the driver, run, print the summary."""
-    from maglevkit.experiments.paper import ALL_CONTROLLERS, controllers, load_rig
+    from maglevkit.experiments.paper import controllers
     from maglevkit.rt import PerfClock, SimulatedIO
     from maglevkit.rt import run as run_loop
-    from maglevkit.validate import in_range
 
-    if args.controller not in ALL_CONTROLLERS:
-        raise MaglevError(
-            f"--controller must be one of {', '.join(ALL_CONTROLLERS)}; got {args.controller!r}"
-        )
     driver_cls = None if args.driver == "sim" else load_driver(args.driver)
-    rig = load_rig(args.rig)
-    lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3
-    setpoint = in_range("--setpoint", _number("--setpoint", args.setpoint), lo_mm, top_mm, "mm")
-    duration = positive("--duration", _number("--duration", args.duration))
+    opts = run_options(args)
+    rig, setpoint, duration = opts.rig, opts.setpoint_mm, opts.duration
     if duration <= rig.control_start:
         raise MaglevError(
             f"--duration must exceed the rig's control start {rig.control_start:g} s; "
             f"got {duration:g} s"
         )
-    max_late = positive("--max-late", _number("--max-late", args.max_late))
+    max_late = positive("--max-late", number("--max-late", args.max_late))
     window = parse_window(args.window)
-    controller = controllers(rig)[args.controller]
+    controller = controllers(rig)[opts.controller]
 
     clock = PerfClock()
     io: Any = SimulatedIO(rig, clock) if driver_cls is None else driver_cls(rig)

@@ -11,8 +11,9 @@ import argparse
 import re
 from pathlib import Path
 
+from maglevkit.commands.options import add_run_options, run_options
 from maglevkit.errors import MaglevError
-from maglevkit.validate import in_range, integer, positive
+from maglevkit.validate import in_range, integer
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _AT = re.compile(rf"^\s*({_NUMBER})\s*@\s*({_NUMBER})\s*$")
@@ -65,14 +66,7 @@ def add_parser(subparsers) -> None:
         description="Run one scenario on the simulated rig; write the trajectory and a plot, "
         "print the metrics and the outcome.",
     )
-    p.add_argument(
-        "--controller",
-        required=True,
-        help="pd, mpd, tdc, or tdc-fd (TDC with a finite-difference acceleration estimate)",
-    )
-    p.add_argument("--setpoint", required=True, metavar="MM", help="set-point, mm above rest")
-    p.add_argument("--duration", default="8", metavar="S", help="run length, s (default 8)")
-    p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
+    add_run_options(p, default_duration="8")
     for option, (form, _) in EVENT_FORMS.items():
         what = {
             "--spike": "a one-sample spike of MM mm on the measured position at S s",
@@ -86,32 +80,12 @@ def add_parser(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _number(option: str, text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise MaglevError(f"{option} must be a number; got {text!r}") from None
-
-
 def run(args: argparse.Namespace) -> int:
     """Validate the options, run the scenario, write the files, print the summary."""
-    from maglevkit.experiments.paper import (
-        ALL_CONTROLLERS,
-        LABELS,
-        load_rig,
-        single_run,
-        step_info_settling,
-        step_time,
-    )
+    from maglevkit.experiments.paper import LABELS, single_run, step_info_settling, step_time
 
-    if args.controller not in ALL_CONTROLLERS:
-        raise MaglevError(
-            f"--controller must be one of {', '.join(ALL_CONTROLLERS)}; got {args.controller!r}"
-        )
-    rig = load_rig(args.rig)
-    lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3
-    setpoint = in_range("--setpoint", _number("--setpoint", args.setpoint), lo_mm, top_mm, "mm")
-    duration = positive("--duration", _number("--duration", args.duration))
+    opts = run_options(args)
+    rig, setpoint, duration = opts.rig, opts.setpoint_mm, opts.duration
     seed = integer("--seed", _int(args.seed), minimum=0)
     events = {
         option: [parse_at(option, text, duration) for text in getattr(args, _dest(option))]
