@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
+from collections.abc import Iterable
 from typing import Any
 
 import control
@@ -197,6 +198,60 @@ class Specs:
             if not finite(name, getattr(self, name)) < 0:
                 raise MaglevError(f"{name} must be < 0 rad/s; got {getattr(self, name)!r}")
         positive("difference_bandwidth", self.difference_bandwidth)
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The field names, in declaration order: what a user may set."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_pairs(cls, pairs: Iterable[tuple[str, str]]) -> Specs:
+        """The defaults with some fields set from text, e.g. ``("omega_n", "6")``.
+
+        Parameters
+        ----------
+        pairs : iterable of (str, str)
+            ``(name, value)``: ``name`` a field of :class:`Specs`; ``value`` a number in the
+            field's unit (s, rad/s or 1), or for a pair of poles two numbers in rad/s
+            separated by a comma (``"-30,-30"``). A later pair overrides an earlier one.
+
+        Returns
+        -------
+        Specs
+            Checked by :meth:`__post_init__`.
+
+        Raises
+        ------
+        MaglevError
+            For an unknown name (the message lists the allowed ones), or a value that is
+            not a number, or one that the field does not allow (the message names it).
+        """
+        defaults = cls()
+        changes: dict[str, Any] = {}
+        for name, text in pairs:
+            if name not in cls.names():
+                raise MaglevError(
+                    f"specification name must be one of {', '.join(cls.names())}; got {name!r}"
+                )
+            if isinstance(getattr(defaults, name), tuple):
+                changes[name] = tuple(_spec_number(name, t) for t in text.split(","))
+            else:
+                changes[name] = _spec_number(name, text)
+        return dataclasses.replace(defaults, **changes)
+
+    def changed(self) -> dict[str, Any]:
+        """The fields that differ from the defaults, by name, in declaration order."""
+        defaults = Specs()
+        values = {n: getattr(self, n) for n in self.names()}
+        return {n: v for n, v in values.items() if v != getattr(defaults, n)}
+
+
+def _spec_number(name: str, text: str) -> float:
+    """``text`` as a float, or a :class:`MaglevError` naming the specification ``name``."""
+    try:
+        return float(text)
+    except ValueError:
+        raise MaglevError(f"{name} must be a number; got {text!r}") from None
 
 
 def _settling_time(controller: Controller, a: float, b: float, horizon: float) -> float:
