@@ -89,24 +89,38 @@ def load_rig(path: str | os.PathLike | None = None):
     return Rig.paper() if path is None else Rig.from_toml(path)
 
 
-@functools.lru_cache(maxsize=16)
-def design(rig):
-    """The default design of ``rig`` (:func:`maglevkit.control.design.rig_design`), cached.
+def design(rig, specs=None):
+    """The design of ``rig`` (:func:`maglevkit.control.design.rig_design`) for ``specs``, cached.
 
-    The design depends only on the rig (a frozen, hashable tree), so every experiment on
-    one rig shares it. Its ``loops`` hold each controller's gains, poles and margins.
+    The design depends only on the rig and the specifications (frozen, hashable trees), so
+    every experiment on one rig with one set of specifications shares it. Its ``loops``
+    hold each controller's gains, poles and margins.
+
+    Parameters
+    ----------
+    rig : Rig
+    specs : Specs, optional
+        Default ``Specs()``, the stated specifications of ``docs/control.md``.
     """
+    from maglevkit.control.design import Specs
+
+    return _design(rig, Specs() if specs is None else specs)
+
+
+@functools.lru_cache(maxsize=16)
+def _design(rig, specs):
     from maglevkit.control.design import rig_design
 
-    return rig_design(rig)
+    return rig_design(rig, specs=specs)
 
 
-def controllers(rig) -> dict[str, Any]:
-    """The default, designed controllers of ``rig``, keyed by :data:`CONTROLLERS` (copies).
+def controllers(rig, specs=None) -> dict[str, Any]:
+    """The designed controllers of ``rig`` for ``specs`` (default ``Specs()``), copies,
+    keyed by :data:`ALL_CONTROLLERS`.
 
     The same controllers as :func:`maglevkit.control.design.default_controllers`.
     """
-    return design(rig).controllers()
+    return design(rig, specs).controllers()
 
 
 # --------------------------------------------------------------------------------------
@@ -194,6 +208,9 @@ class Plan:
     variants : tuple of str, optional
         Names of the sensitivity rungs to run (:data:`~maglevkit.experiments.sensitivity.VARIANTS`);
         ``None``: all.
+    specs : Specs, optional
+        The design specifications (:class:`~maglevkit.control.design.Specs`) of every
+        controller, the sensitivity rungs' included; ``None``: the defaults.
     """
 
     step_setpoints: tuple[float, ...] = (1.0e-3, 1.25e-3, 1.5e-3, 1.75e-3, 2.0e-3)
@@ -211,6 +228,7 @@ class Plan:
     recovery_window: float = 1.0
     map_grid: tuple[int, int] | None = None
     variants: tuple[str, ...] | None = None
+    specs: Any = None
 
     def __post_init__(self) -> None:
         positive("step_duration", self.step_duration)
@@ -255,7 +273,13 @@ class Plan:
             ("added mass (Fig. 13)", f"{self.added_mass * 1e3:g} g"),
             ("hold rule", self.hold.describe()),
             ("recovery window", f"last {self.recovery_window:g} s of the run"),
+            *self._spec_rows(),
         ]
+
+    def _spec_rows(self) -> list[tuple[str, str]]:
+        """One row per design specification changed from its default (none by default)."""
+        changed = {} if self.specs is None else self.specs.changed()
+        return [(f"design specification {name}", str(value)) for name, value in changed.items()]
 
 
 # --------------------------------------------------------------------------------------
@@ -263,8 +287,8 @@ class Plan:
 # --------------------------------------------------------------------------------------
 
 
-def run(rig, name: str, scenario, every: int = 1):
-    """One batch call: the default controller ``name`` of ``rig`` on ``scenario``.
+def run(rig, name: str, scenario, every: int = 1, specs=None):
+    """One batch call: the designed controller ``name`` of ``rig`` on ``scenario``.
 
     Parameters
     ----------
@@ -276,6 +300,8 @@ def run(rig, name: str, scenario, every: int = 1):
     every : int
         Keep every ``every``-th sample in the trajectory (the metrics and outcomes are
         computed by the engine at full resolution either way).
+    specs : Specs, optional
+        The design specifications; default ``Specs()``.
 
     Returns
     -------
@@ -283,7 +309,7 @@ def run(rig, name: str, scenario, every: int = 1):
     """
     from maglevkit.sim import Save, simulate
 
-    return simulate(rig, controllers(rig)[name], scenario, save=Save(every=every))
+    return simulate(rig, controllers(rig, specs)[name], scenario, save=Save(every=every))
 
 
 def single_run(
@@ -296,12 +322,14 @@ def single_run(
     force_impulses=(),
     mass_steps=(),
     seed: int = 0,
+    specs=None,
 ):
     """One run of controller ``name``: a step to ``setpoint`` m at the control start.
 
     ``spikes`` ((time s, m), ...), ``force_impulses`` ((time s, N s), ...) and
     ``mass_steps`` ((time s, kg), ...) as in :class:`maglevkit.sim.Scenario`; ``seed``
-    seeds the sensor noise. Returns a one-run Trajectory.
+    seeds the sensor noise; ``specs`` (default ``Specs()``) designs the controller.
+    Returns a one-run Trajectory.
     """
     from maglevkit.sim import Scenario
 
@@ -313,7 +341,7 @@ def single_run(
         mass_steps=tuple(mass_steps),
         seed=seed,
     )
-    return run(rig, name, sc)
+    return run(rig, name, sc, specs=specs)
 
 
 def step_time(rig) -> float:
@@ -373,7 +401,7 @@ def step_responses(rig, name: str, plan: Plan) -> StepResponses:
     from maglevkit.sim import Scenario
 
     sp = np.asarray(plan.step_setpoints)
-    traj = run(rig, name, Scenario(duration=plan.step_duration, setpoint=sp))
+    traj = run(rig, name, Scenario(duration=plan.step_duration, setpoint=sp), specs=plan.specs)
     t0 = step_time(rig)
     return StepResponses(name, sp, traj, plan.hold.held(traj, t0), step_info_settling(traj, t0))
 
@@ -416,7 +444,8 @@ def sweep(rig, name: str, plan: Plan) -> Sweep:
     from maglevkit.sim import Scenario
 
     sp = np.asarray(plan.sweep_setpoints)
-    traj = run(rig, name, Scenario(duration=plan.step_duration, setpoint=sp), every=10)
+    sc = Scenario(duration=plan.step_duration, setpoint=sp)
+    traj = run(rig, name, sc, every=10, specs=plan.specs)
     held = plan.hold.held(traj, step_time(rig))
     return Sweep(
         name,
@@ -502,7 +531,7 @@ def disturbance_run(rig, name: str, plan: Plan, kind: str = "spike") -> Disturba
         "impulse": {"force_impulses": ((plan.event_time, plan.force_impulse),)},
     }[kind]
     sc = Scenario(duration=plan.event_duration, setpoint=plan.event_setpoint, **events)
-    traj = run(rig, name, sc)
+    traj = run(rig, name, sc, specs=plan.specs)
     stops = (rig.stops.z_min, rig.stops.z_max)
     rec = recovery(traj, plan.event_time, plan.recovery_window, stops)
     return DisturbanceRun(name, kind, traj, rec)
@@ -542,7 +571,7 @@ def load_run(rig, name: str, plan: Plan, kind: str = "start") -> LoadRun:
         sc = Scenario(added_mass=np.array([0.0, plan.added_mass]), **common)
     else:
         sc = Scenario(mass_steps=((plan.event_time, plan.added_mass),), **common)
-    traj = run(rig, name, sc)
+    traj = run(rig, name, sc, specs=plan.specs)
     t1 = traj.time[-1] + 1e-6
     t0 = t1 - plan.recovery_window
     z_end = window_mean(traj, "z", t0, t1)
