@@ -1,4 +1,8 @@
-"""``maglev design``: the default gains, closed-loop poles and stability margins."""
+"""``maglev design``: the designed gains, closed-loop poles and stability margins.
+
+The gains follow from the specifications (:class:`maglevkit.control.design.Specs`, each
+default or set with ``--spec NAME=VALUE``) on the rig's linearization at ``--z0``.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,7 @@ import argparse
 
 import numpy as np
 
+from maglevkit.commands.options import add_rig_option, add_spec_option, specs
 from maglevkit.errors import MaglevError
 from maglevkit.validate import in_range
 
@@ -16,10 +21,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "design",
         help="print the designed gains, closed-loop poles and margins",
         description="Design every controller on the sampled-data linearized loop of the "
-        "paper's rig and print the gains (with units), the closed-loop poles (z and s "
-        "planes) and the stability margins at the plant input.",
+        "rig (default: the paper's) from the specifications (each default, or set by --spec) "
+        "and print the gains (with units), the closed-loop poles (z and s planes) and the "
+        "stability margins at the plant input.",
     )
     p.add_argument("--z0", default="1.0", metavar="MM", help="operating point, mm (default 1)")
+    add_rig_option(p)
+    add_spec_option(p)
     p.set_defaults(func=run)
 
 
@@ -29,17 +37,21 @@ def _pole(z: complex, s: complex) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the design for ``args.z0`` (mm)."""
-    from maglevkit.control.design import rig_design
-    from maglevkit.plant import Rig
+    """Print the design of ``args.rig`` for ``args.spec`` at ``args.z0`` (mm above rest)."""
+    from maglevkit.control.design import Specs, rig_design
+    from maglevkit.experiments.paper import load_rig
 
-    z0_mm = in_range("--z0", args.z0, 0.0, 5.0, "mm")
-    if z0_mm <= 0.0:
-        raise MaglevError(f"--z0 must be a number in (0, 5] mm; got {args.z0!r}")
-    d = rig_design(Rig.paper(), z0_mm * 1e-3)
+    rig = load_rig(args.rig)
+    lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3
+    z0_mm = in_range("--z0", args.z0, lo_mm, top_mm, "mm")
+    if z0_mm <= lo_mm:
+        raise MaglevError(f"--z0 must be a number in ({lo_mm:g}, {top_mm:g}] mm; got {args.z0!r}")
+    d = rig_design(rig, z0_mm * 1e-3, specs(args))
     print(f"operating point z0 = {d.z0 * 1e3:g} mm, i0 = {d.i0:.4f} A, Ts = {d.sample_time:g} s")
     print(f"plant: a = K_z/m = {d.a:.2f} 1/s^2, b = K_i/m = {d.b:.3f} m/(s^2 A)")
     print(f"open-loop poles: +/-{d.open_loop_pole:.2f} rad/s (unstable)")
+    for name, value in d.specs.changed().items():
+        print(f"specification {name} = {value} (default {getattr(Specs(), name)})")
     for name, loop in d.loops.items():
         print(f"\n[{name}] {'stable' if loop.stable else 'UNSTABLE'} closed loop")
         for key, (value, unit) in loop.gains.items():

@@ -1,7 +1,9 @@
-"""Options shared by the commands that run one controller: parsing and checking, in mm and s.
+"""Options shared by the commands: parsing and checking, in mm and s.
 
 ``maglev simulate`` and ``maglev run`` both take ``--controller``, ``--setpoint MM``,
-``--duration S`` and ``--rig RIG.toml``; this module registers and checks them once.
+``--duration S``, ``--rig RIG.toml`` and ``--spec NAME=VALUE``; ``maglev design`` and
+``maglev reproduce`` take ``--rig`` and ``--spec`` too. This module registers and checks
+them once.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ def number(option: str, text: str) -> float:
 
 
 def add_run_options(p: argparse.ArgumentParser, default_duration: str) -> None:
-    """Register ``--controller``, ``--setpoint``, ``--duration`` and ``--rig`` on ``p``."""
+    """Register ``--controller``, ``--setpoint``, ``--duration``, ``--rig`` and ``--spec``."""
     p.add_argument("--controller", required=True, help=CONTROLLER_HELP)
     p.add_argument("--setpoint", required=True, metavar="MM", help="set-point, mm above rest")
     p.add_argument(
@@ -38,17 +40,57 @@ def add_run_options(p: argparse.ArgumentParser, default_duration: str) -> None:
         metavar="S",
         help=f"run length, s (default {default_duration})",
     )
+    add_rig_option(p)
+    add_spec_option(p)
+
+
+def add_rig_option(p: argparse.ArgumentParser) -> None:
+    """Register ``--rig RIG.toml`` on ``p`` (checked by ``experiments.paper.load_rig``)."""
     p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
+
+
+def add_spec_option(p: argparse.ArgumentParser) -> None:
+    """Register the repeatable ``--spec NAME=VALUE`` on ``p`` (checked by :func:`specs`)."""
+    p.add_argument(
+        "--spec",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a design specification instead of its default, e.g. pd_settling_time=0.2 (s), "
+        "omega_n=6 (rad/s) or tdc_fd_error_poles=-30,-30 (rad/s); repeatable. NAME is a field "
+        "of maglevkit.control.design.Specs (docs/control.md)",
+    )
+
+
+def specs(args: argparse.Namespace):
+    """The :class:`~maglevkit.control.design.Specs` of ``args.spec`` (the defaults if none).
+
+    Raises
+    ------
+    MaglevError
+        For a ``--spec`` without ``=``, an unknown name or a bad value (one line).
+    """
+    from maglevkit.control.design import Specs
+
+    pairs = []
+    for text in args.spec:
+        name, sep, value = text.partition("=")
+        if not sep:
+            raise MaglevError(f"--spec must be NAME=VALUE, e.g. omega_n=6; got {text!r}")
+        pairs.append((name.strip(), value.strip()))
+    return Specs.from_pairs(pairs)
 
 
 @dataclass(frozen=True)
 class RunOptions:
-    """The checked common options: the rig, a controller name, set-point mm, duration s."""
+    """The checked common options: the rig, a controller name, set-point mm, duration s,
+    and the design specifications (a :class:`~maglevkit.control.design.Specs`)."""
 
     rig: Any
     controller: str
     setpoint_mm: float
     duration: float
+    specs: Any
 
     @property
     def setpoint(self) -> float:
@@ -68,4 +110,4 @@ def run_options(args: argparse.Namespace) -> RunOptions:
     lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3
     setpoint = in_range("--setpoint", number("--setpoint", args.setpoint), lo_mm, top_mm, "mm")
     duration = positive("--duration", number("--duration", args.duration))
-    return RunOptions(rig, args.controller, setpoint, duration)
+    return RunOptions(rig, args.controller, setpoint, duration, specs(args))

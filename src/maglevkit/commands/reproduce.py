@@ -26,12 +26,14 @@ import sys
 import tempfile
 import time
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from maglevkit import __version__
 from maglevkit.atomic import write_text
+from maglevkit.commands.options import add_rig_option, add_spec_option, specs
 from maglevkit.report.html import Document, FigureRef, Section, Table
 
 #: The version tag of claims.json's layout.
@@ -54,7 +56,8 @@ def add_parser(subparsers) -> None:
     )
     p.add_argument("--quick", action="store_true", help="a short run (fewer, shorter runs)")
     p.add_argument("--json", action="store_true", help="print claims.json to stdout")
-    p.add_argument("--rig", metavar="RIG.toml", help="rig parameters (default: the paper's)")
+    add_rig_option(p)
+    add_spec_option(p)
     p.set_defaults(func=run)
 
 
@@ -64,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     from maglevkit.progress import Progress
 
     rig = paper.load_rig(args.rig)
-    plan = paper.Plan.quick() if args.quick else paper.Plan()
+    plan = replace(paper.Plan.quick() if args.quick else paper.Plan(), specs=specs(args))
     progress = Progress(paper.steps_total(plan))
     t0 = time.perf_counter()
     repro = paper.reproduce(rig, plan, progress)
@@ -560,7 +563,7 @@ def build_document(
                 (),
                 (
                     Table(("choice", "value"), plan_rows, "Experiment plan"),
-                    gains_table(paper.design(repro.rig)),
+                    gains_table(paper.design(repro.rig, repro.plan.specs)),
                     rig_table(repro.rig, "Rig"),
                 ),
             ),

@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
         )
     max_late = positive("--max-late", number("--max-late", args.max_late))
     window = parse_window(args.window)
-    controller = controllers(rig)[opts.controller]
+    controller = controllers(rig, opts.specs)[opts.controller]
 
     clock = PerfClock()
     io: Any = SimulatedIO(rig, clock) if driver_cls is None else driver_cls(rig)

@@ -2,7 +2,8 @@
 
 An unstable run is a result, not an error: the outcome is printed and the exit status
 is 0. Bad input (an unknown controller, a set-point outside the stops, a negative
-duration, a malformed ``MM@S``, a bad rig file) is one line on stderr and exit status 2.
+duration, a malformed ``MM@S``, a bad rig file or ``--spec``) is one line on stderr and
+exit status 2.
 """
 
 from __future__ import annotations
@@ -100,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
         force_impulses=events["--force-impulse"],
         mass_steps=events["--added-mass"],
         seed=seed,
+        specs=opts.specs,
     )
     from maglevkit.commands.reproduce import metrics_rows, metrics_table
     from maglevkit.report import figures as F
