@@ -222,3 +222,11 @@ def test_batch_sizes_must_agree(ideal_rig, make_pd):
     pd = make_pd(ideal_rig, kp=[1e2, 1.1e2, 1.2e2])
     with pytest.raises(MaglevError, match="batch size must be 1 or 3"):
         simulate(ideal_rig, pd, Scenario(duration=1.0, setpoint=[1e-3, 1.2e-3]))
+
+
+def test_a_run_shorter_than_the_window_that_lifted_is_not_fell(ideal_rig, make_pd):
+    """The final window reaches back before lift-off: resting then is not a fall."""
+    pd = make_pd(ideal_rig)
+    short = simulate(ideal_rig, pd, Scenario(duration=1.2, setpoint=1e-3))
+    assert short.z[0, -1] > 0.9e-3
+    assert short.outcome[0] == "levitating"

@@ -262,9 +262,14 @@ def _classify(
     z_lo, z_hi = stops
     controlled = z[:, k_start:]
     last = slice(max(k_start, n_t - window), n_t)
-    lifted = (controlled > z_lo).any(axis=1)
+    airborne = controlled > z_lo
+    lifted = airborne.any(axis=1)
     hit = (controlled >= z_hi).any(axis=1)
-    grounded = (z[:, last] <= z_lo).any(axis=1)
+    # Back on the support in the final window, after the first lift-off: resting there
+    # before lift-off (a run shorter than the window) is not a fall.
+    lift_off = k_start + airborne.argmax(axis=1)
+    after = np.arange(n_t)[None, :] > lift_off[:, None]
+    grounded = ((z <= z_lo) & after)[:, last].any(axis=1)
     q_lo, q_hi, *u_limits = limits
     pinned = _pinned(q[:, last], q_lo) | _pinned(q[:, last], q_hi)
     for limit in u_limits:
