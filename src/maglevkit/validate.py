@@ -28,6 +28,14 @@ def _number(name: str, value: Any, allowed: str) -> float:
     return x
 
 
+def parse_number(name: str, text: str) -> float:
+    """A number typed as text (a CLI option, a ``NAME=VALUE`` pair), not yet range-checked."""
+    try:
+        return float(text)
+    except ValueError:
+        raise MaglevError(f"{name} must be a number; got {text!r}") from None
+
+
 def finite(name: str, value: Any) -> float:
     """A finite real number."""
     return _number(name, value, "a finite number")

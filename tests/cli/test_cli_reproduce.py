@@ -54,9 +54,25 @@ def test_run_succeeds_and_json_goes_to_stdout(quick):
     assert "| claim" in quick["stderr"]  # the table too, with --json
 
 
+def test_claims_json_records_the_changed_specs(quick):
+    import argparse
+    import dataclasses
+
+    from maglevkit.commands.reproduce import claims_json
+    from maglevkit.control.design import Specs
+
+    repro = quick["repro"]
+    specs = Specs(omega_n=6.0, pd_settling_time=0.2)
+    changed = dataclasses.replace(repro, plan=dataclasses.replace(repro.plan, specs=specs))
+    args = argparse.Namespace(quick=True, rig=None)
+    data = json.loads(json.dumps(claims_json(changed, 1.0, args)))
+    assert data["design_specs"] == {"pd_settling_time": 0.2, "omega_n": 6.0}
+
+
 def test_claims_json_schema(quick):
     data = json.loads((quick["out"] / "claims.json").read_text())
     assert data["schema"] == "maglevkit.claims/1" and data["quick"] is True
+    assert data["design_specs"] == {}
     assert [c["id"] for c in data["claims"]] == list(CLAIM_IDS)
     for c in data["claims"]:
         assert {"id", "statement", "simulated", "verdict", "checks", "tolerance"} <= set(c)

@@ -13,21 +13,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from maglevkit.errors import MaglevError
-from maglevkit.validate import in_range, positive
+from maglevkit.validate import in_range, parse_number, positive
 
 #: The controllers a user can name (the keys of ``control.design.default_controllers``).
 CONTROLLER_HELP = (
     "pd, mpd, tdc (the paper's TDC), tdc-obs-rate (TDC on the observer's velocity rate) "
     "or tdc-fd (TDC on a filtered difference)"
 )
-
-
-def number(option: str, text: str) -> float:
-    """``text`` as a float, or a :class:`MaglevError` naming ``option``."""
-    try:
-        return float(text)
-    except ValueError:
-        raise MaglevError(f"{option} must be a number; got {text!r}") from None
 
 
 def add_run_options(p: argparse.ArgumentParser, default_duration: str) -> None:
@@ -108,6 +100,8 @@ def run_options(args: argparse.Namespace) -> RunOptions:
         )
     rig = load_rig(args.rig)
     lo_mm, top_mm = rig.stops.z_min * 1e3, rig.stops.z_max * 1e3
-    setpoint = in_range("--setpoint", number("--setpoint", args.setpoint), lo_mm, top_mm, "mm")
-    duration = positive("--duration", number("--duration", args.duration))
+    setpoint = in_range(
+        "--setpoint", parse_number("--setpoint", args.setpoint), lo_mm, top_mm, "mm"
+    )
+    duration = positive("--duration", parse_number("--duration", args.duration))
     return RunOptions(rig, args.controller, setpoint, duration, specs(args))

@@ -580,6 +580,7 @@ def claims_json(repro, elapsed: float, args: argparse.Namespace) -> dict:
         "rig": args.rig or "paper",
         "elapsed_s": round(elapsed, 2),
         "hold_rule": repro.plan.hold.describe(),
+        "design_specs": {} if repro.plan.specs is None else repro.plan.specs.changed(),
         "claims": [c.to_dict() | {"tolerance": c.tolerance} for c in repro.claims],
         "operating_range_mm": repro.ranges_mm(),
         "tdc_alternatives": {

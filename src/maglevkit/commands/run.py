@@ -14,9 +14,9 @@ import importlib
 import re
 from typing import Any
 
-from maglevkit.commands.options import add_run_options, number, run_options
+from maglevkit.commands.options import add_run_options, run_options
 from maglevkit.errors import MaglevError
-from maglevkit.validate import positive
+from maglevkit.validate import parse_number, positive
 
 _HELP_DRIVER = (
     "sim (the simulated rig, in real time; default) or module:Class, a class implementing "
@@ -62,7 +62,7 @@ def parse_window(text: str | None) -> tuple[float, float] | None:
     lo, sep, hi = text.partition(":")
     if not sep:
         raise MaglevError(f"--window must be LO:HI in mm, e.g. 0:4; got {text!r}")
-    lo_mm, hi_mm = number("--window LO", lo), number("--window HI", hi)
+    lo_mm, hi_mm = parse_number("--window LO", lo), parse_number("--window HI", hi)
     if not lo_mm < hi_mm:
         raise MaglevError(f"--window must have LO < HI; got {text!r}")
     return lo_mm * 1e-3, hi_mm * 1e-3
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
             f"--duration must exceed the rig's control start {rig.control_start:g} s; "
             f"got {duration:g} s"
         )
-    max_late = positive("--max-late", number("--max-late", args.max_late))
+    max_late = positive("--max-late", parse_number("--max-late", args.max_late))
     window = parse_window(args.window)
     controller = controllers(rig, opts.specs)[opts.controller]
 

@@ -45,7 +45,7 @@ from maglevkit.control.pd import PD, ModelFollowingPD
 from maglevkit.control.reference import PAPER_OMEGA_N, PAPER_ZETA, coefficients
 from maglevkit.control.tdc import TDC
 from maglevkit.errors import MaglevError
-from maglevkit.validate import finite, in_range, positive
+from maglevkit.validate import finite, in_range, parse_number, positive
 
 
 def plant_statespace(a: float, b: float) -> control.StateSpace:
@@ -234,9 +234,9 @@ class Specs:
                     f"specification name must be one of {', '.join(cls.names())}; got {name!r}"
                 )
             if isinstance(getattr(defaults, name), tuple):
-                changes[name] = tuple(_spec_number(name, t) for t in text.split(","))
+                changes[name] = tuple(parse_number(name, t) for t in text.split(","))
             else:
-                changes[name] = _spec_number(name, text)
+                changes[name] = parse_number(name, text)
         return dataclasses.replace(defaults, **changes)
 
     def changed(self) -> dict[str, Any]:
@@ -244,14 +244,6 @@ class Specs:
         defaults = Specs()
         values = {n: getattr(self, n) for n in self.names()}
         return {n: v for n, v in values.items() if v != getattr(defaults, n)}
-
-
-def _spec_number(name: str, text: str) -> float:
-    """``text`` as a float, or a :class:`MaglevError` naming the specification ``name``."""
-    try:
-        return float(text)
-    except ValueError:
-        raise MaglevError(f"{name} must be a number; got {text!r}") from None
 
 
 def _settling_time(controller: Controller, a: float, b: float, horizon: float) -> float:
