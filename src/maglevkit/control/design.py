@@ -45,7 +45,7 @@ from maglevkit.control.pd import PD, ModelFollowingPD
 from maglevkit.control.reference import PAPER_OMEGA_N, PAPER_ZETA, coefficients
 from maglevkit.control.tdc import TDC
 from maglevkit.errors import MaglevError
-from maglevkit.validate import finite, in_range, parse_number, positive
+from maglevkit.validate import finite, in_range, integer, parse_number, positive
 
 
 def plant_statespace(a: float, b: float) -> control.StateSpace:
@@ -92,13 +92,34 @@ def controller_statespace(controller: Controller, run: int = 0) -> control.State
     return control.ss(A, B, C, D, controller.sample_time)
 
 
-def closed_loop(controller: Controller, a: float, b: float) -> control.StateSpace:
+def sampled_plant(a: float, b: float, sample_time: float, delay: int = 0) -> control.StateSpace:
+    """The ZOH-sampled linear plant behind ``delay`` samples of computation delay.
+
+    States ``[dz, dz', u(k-1), ..., u(k-delay)]`` (m, m/s, A); input the command ``u`` (A),
+    output ``dz`` (m). ``delay`` is the rig's ``delay_samples``: the command computed at
+    sample k reaches the amplifier at sample k + delay.
+    """
+    plant = control.sample_system(plant_statespace(a, b), sample_time, method="zoh")
+    if delay == 0:
+        return plant
+    shift = control.ss(
+        np.eye(delay, k=-1),
+        np.eye(delay, 1),
+        np.eye(1, delay, delay - 1),
+        np.zeros((1, 1)),
+        sample_time,
+    )
+    return control.series(shift, plant)
+
+
+def closed_loop(controller: Controller, a: float, b: float, delay: int = 0) -> control.StateSpace:
     """The discrete closed loop of a controller and the ZOH-sampled plant, ``r`` -> ``dz``.
 
-    States ``[dz, dz', controller state...]``; both signals in m, deviations from ``z0``.
+    States ``[plant states of :func:`sampled_plant`..., controller state...]``; both signals
+    in m, deviations from ``z0``; ``delay`` samples of computation delay.
     """
     ts = controller.sample_time
-    plant = control.sample_system(plant_statespace(a, b), ts, method="zoh")
+    plant = sampled_plant(a, b, ts, delay)
     k = controller_statespace(controller)
     Ap, Bp, Cp = plant.A, plant.B, plant.C
     Dy, Dr = k.D[:, :1], k.D[:, 1:]
@@ -108,10 +129,10 @@ def closed_loop(controller: Controller, a: float, b: float) -> control.StateSpac
     return control.ss(A, B, C, np.zeros((1, 1)), ts)
 
 
-def loop_transfer(controller: Controller, a: float, b: float) -> control.StateSpace:
+def loop_transfer(controller: Controller, a: float, b: float, delay: int = 0) -> control.StateSpace:
     """The loop broken at the plant input: ``L = -K_y P``, discrete (negative feedback)."""
     ts = controller.sample_time
-    plant = control.sample_system(plant_statespace(a, b), ts, method="zoh")
+    plant = sampled_plant(a, b, ts, delay)
     k = controller_statespace(controller)
     k_y = control.ss(k.A, k.B[:, :1], -k.C, -k.D[:, :1], ts)
     return control.series(plant, k_y)
@@ -246,12 +267,14 @@ class Specs:
         return {n: v for n, v in values.items() if v != getattr(defaults, n)}
 
 
-def _settling_time(controller: Controller, a: float, b: float, horizon: float) -> float:
+def _settling_time(
+    controller: Controller, a: float, b: float, horizon: float, delay: int = 0
+) -> float:
     """The 2 % settling time (s) of the sampled-data loop's step response.
 
     ``inf`` when the loop is unstable or the response has not settled within ``horizon`` s.
     """
-    loop = closed_loop(controller, a, b)
+    loop = closed_loop(controller, a, b, delay)
     if np.max(np.abs(loop.poles())) >= 1.0:
         return math.inf
     t = np.arange(0.0, horizon, controller.sample_time)
@@ -263,7 +286,9 @@ def _settling_time(controller: Controller, a: float, b: float, horizon: float) -
     return settled if settled < 0.9 * horizon else math.inf
 
 
-def pd_gains(a: float, b: float, sample_time: float, specs: Specs = Specs()) -> dict[str, float]:
+def pd_gains(
+    a: float, b: float, sample_time: float, specs: Specs = Specs(), delay: int = 0
+) -> dict[str, float]:
     """PD gains meeting the settling-time spec on the sampled-data linear loop.
 
     Parameters
@@ -276,6 +301,8 @@ def pd_gains(a: float, b: float, sample_time: float, specs: Specs = Specs()) -> 
         Ts, s.
     specs : Specs
         ``pd_settling_time``, ``pd_damping``, ``derivative_bandwidth`` are used.
+    delay : int
+        Samples of computation delay in the loop (the rig's ``delay_samples``).
 
     Returns
     -------
@@ -300,7 +327,7 @@ def pd_gains(a: float, b: float, sample_time: float, specs: Specs = Specs()) -> 
             u_max=math.inf,
             u_min=-1.0,
         )
-        return _settling_time(pd, a, b, 10.0 * specs.pd_settling_time)
+        return _settling_time(pd, a, b, 10.0 * specs.pd_settling_time, delay)
 
     # Scan up from a slow pair for the first one that meets the spec, then bisect.
     grid = np.geomspace(1.0, 0.5 / sample_time, 25)
@@ -465,9 +492,9 @@ class Design:
 
 
 def _report(
-    controller: Controller, gains: dict[str, tuple[float, str]], a: float, b: float
+    controller: Controller, gains: dict[str, tuple[float, str]], a: float, b: float, delay: int
 ) -> LoopReport:
-    pz = np.sort_complex(closed_loop(controller, a, b).poles().astype(complex))
+    pz = np.sort_complex(closed_loop(controller, a, b, delay).poles().astype(complex))
     nonzero = np.abs(pz) > 0.0
     ps = np.full(pz.shape, -np.inf + 0j)  # z = 0: a deadbeat state (a stored past sample)
     ps[nonzero] = np.log(pz[nonzero]) / controller.sample_time
@@ -477,7 +504,7 @@ def _report(
         pz,
         ps,
         bool(np.all(np.abs(pz) < 1.0)),
-        margins(loop_transfer(controller, a, b)),
+        margins(loop_transfer(controller, a, b, delay)),
     )
 
 
@@ -491,6 +518,7 @@ def design(
     specs: Specs = Specs(),
     u_min: float = 0.0,
     u_start: float | None = None,
+    delay_samples: int = 0,
 ) -> Design:
     """Design every controller for the linearization at ``z0``.
 
@@ -513,6 +541,9 @@ def design(
     u_start : float, optional
         TDC's delayed command at the first update, A; default ``i0`` (a loop that starts at
         ``z0``). :func:`rig_design` passes the equilibrium current at the rest gap.
+    delay_samples : int
+        Samples of computation delay in the loop (the rig's ``delay_samples``); the gains,
+        poles and margins are those of the loop with it.
 
     Returns
     -------
@@ -520,7 +551,8 @@ def design(
     """
     z0, i0 = finite("z0", z0), finite("i0", i0)
     a, b, ts = positive("a", a), positive("b", b), positive("sample_time", sample_time)
-    pd = pd_gains(a, b, ts, specs)
+    delay = integer("delay_samples", delay_samples, minimum=0)
+    pd = pd_gains(a, b, ts, specs, delay)
     (a_m1,), (a_m2,), _ = coefficients(specs.omega_n, specs.zeta)
     common = {
         "i0": i0,
@@ -537,12 +569,13 @@ def design(
         "derivative_bandwidth": (specs.derivative_bandwidth, "rad/s"),
     }
     loops = {
-        "pd": _report(PD(ts, **common), pd_units, a, b),
+        "pd": _report(PD(ts, **common), pd_units, a, b, delay),
         "mpd": _report(
             ModelFollowingPD(ts, **common, omega_n=specs.omega_n, zeta=specs.zeta),
             {**pd_units, "omega_n": (specs.omega_n, "rad/s"), "zeta": (specs.zeta, "")},
             a,
             b,
+            delay,
         ),
     }
     u_start = i0 if u_start is None else finite("u_start", u_start)
@@ -583,7 +616,7 @@ def design(
             if estimator == "difference"
             else {"observer_gain": (observer_gain, "1/s")}
         )
-        loops[name] = _report(tdc, units, a, b)
+        loops[name] = _report(tdc, units, a, b, delay)
     return Design(z0, i0, a, b, ts, specs, loops)
 
 
@@ -631,6 +664,7 @@ def rig_design(rig: Any, z0: float = 1e-3, specs: Specs = Specs()) -> Design:
         specs,
         u_min=min_current(rig),
         u_start=float(rig.equilibrium_current(rig.stops.z_min)),
+        delay_samples=rig.delay_samples,
     )
 
 
