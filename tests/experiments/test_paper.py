@@ -105,3 +105,20 @@ def test_settling_time_agrees_with_step_info(rig):
     np.testing.assert_allclose(
         steps.settling_step_info[held], steps.traj.metrics.settling_time[held], atol=1.5 * TS
     )
+
+
+def test_design_rig_makes_a_model_error():
+    """``design_rig``: the controller comes from one rig, the plant from another."""
+    from maglevkit.experiments.sensitivity import VARIANTS, variant_rig
+    from maglevkit.sim import Scenario, simulate
+
+    base = Rig.paper()
+    (eq2,) = [v for v in VARIANTS if v.name == "eq2-plant"]
+    assert eq2.design_on_base and eq2.changes == {"force.law": "theoretical"}
+    plant = variant_rig(base, eq2)
+    sc = Scenario(duration=1.5, setpoint=1.5e-3)
+    mismatched = paper.run(plant, "pd", sc, design_rig=base)
+    expected = simulate(plant, paper.controllers(base)["pd"], sc)
+    np.testing.assert_array_equal(mismatched.z, expected.z)
+    matched = paper.run(plant, "pd", sc)
+    assert np.abs(matched.z - mismatched.z).max() > 1e-4  # eq. (2) designs another PD

@@ -211,6 +211,11 @@ class Plan:
     specs : Specs, optional
         The design specifications (:class:`~maglevkit.control.design.Specs`) of every
         controller, the sensitivity rungs' included; ``None``: the defaults.
+    design_rig : Rig, optional
+        The rig the controllers are designed on; ``None``: the rig each experiment
+        simulates. A different one makes a model error: the sensitivity study's
+        ``eq2-plant`` rung designs on the base rig and simulates a plant whose force
+        follows eq. (2).
     """
 
     step_setpoints: tuple[float, ...] = (1.0e-3, 1.25e-3, 1.5e-3, 1.75e-3, 2.0e-3)
@@ -229,6 +234,7 @@ class Plan:
     map_grid: tuple[int, int] | None = None
     variants: tuple[str, ...] | None = None
     specs: Any = None
+    design_rig: Any = None
 
     def __post_init__(self) -> None:
         positive("step_duration", self.step_duration)
@@ -287,7 +293,7 @@ class Plan:
 # --------------------------------------------------------------------------------------
 
 
-def run(rig, name: str, scenario, every: int = 1, specs=None):
+def run(rig, name: str, scenario, every: int = 1, specs=None, design_rig=None):
     """One batch call: the designed controller ``name`` of ``rig`` on ``scenario``.
 
     Parameters
@@ -302,6 +308,8 @@ def run(rig, name: str, scenario, every: int = 1, specs=None):
         computed by the engine at full resolution either way).
     specs : Specs, optional
         The design specifications; default ``Specs()``.
+    design_rig : Rig, optional
+        The rig the controller is designed on; default ``rig`` itself.
 
     Returns
     -------
@@ -309,7 +317,8 @@ def run(rig, name: str, scenario, every: int = 1, specs=None):
     """
     from maglevkit.sim import Save, simulate
 
-    return simulate(rig, controllers(rig, specs)[name], scenario, save=Save(every=every))
+    designed = controllers(rig if design_rig is None else design_rig, specs)[name]
+    return simulate(rig, designed, scenario, save=Save(every=every))
 
 
 def single_run(
@@ -401,7 +410,8 @@ def step_responses(rig, name: str, plan: Plan) -> StepResponses:
     from maglevkit.sim import Scenario
 
     sp = np.asarray(plan.step_setpoints)
-    traj = run(rig, name, Scenario(duration=plan.step_duration, setpoint=sp), specs=plan.specs)
+    sc = Scenario(duration=plan.step_duration, setpoint=sp)
+    traj = run(rig, name, sc, specs=plan.specs, design_rig=plan.design_rig)
     t0 = step_time(rig)
     return StepResponses(name, sp, traj, plan.hold.held(traj, t0), step_info_settling(traj, t0))
 
@@ -445,7 +455,7 @@ def sweep(rig, name: str, plan: Plan) -> Sweep:
 
     sp = np.asarray(plan.sweep_setpoints)
     sc = Scenario(duration=plan.step_duration, setpoint=sp)
-    traj = run(rig, name, sc, every=10, specs=plan.specs)
+    traj = run(rig, name, sc, every=10, specs=plan.specs, design_rig=plan.design_rig)
     held = plan.hold.held(traj, step_time(rig))
     return Sweep(
         name,
@@ -531,7 +541,7 @@ def disturbance_run(rig, name: str, plan: Plan, kind: str = "spike") -> Disturba
         "impulse": {"force_impulses": ((plan.event_time, plan.force_impulse),)},
     }[kind]
     sc = Scenario(duration=plan.event_duration, setpoint=plan.event_setpoint, **events)
-    traj = run(rig, name, sc, specs=plan.specs)
+    traj = run(rig, name, sc, specs=plan.specs, design_rig=plan.design_rig)
     stops = (rig.stops.z_min, rig.stops.z_max)
     rec = recovery(traj, plan.event_time, plan.recovery_window, stops)
     return DisturbanceRun(name, kind, traj, rec)
@@ -571,7 +581,7 @@ def load_run(rig, name: str, plan: Plan, kind: str = "start") -> LoadRun:
         sc = Scenario(added_mass=np.array([0.0, plan.added_mass]), **common)
     else:
         sc = Scenario(mass_steps=((plan.event_time, plan.added_mass),), **common)
-    traj = run(rig, name, sc, specs=plan.specs)
+    traj = run(rig, name, sc, specs=plan.specs, design_rig=plan.design_rig)
     t1 = traj.time[-1] + 1e-6
     t0 = t1 - plan.recovery_window
     z_end = window_mean(traj, "z", t0, t1)

@@ -15,7 +15,7 @@ the mass and the sampling time, the command limits from the amplifier).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from maglevkit.experiments import claims
@@ -51,11 +51,15 @@ class Variant:
         The assumptions, in words.
     changes : dict of str to value
         Dotted parameter paths of the rig and their values.
+    design_on_base : bool
+        Design the controllers on the base rig, not on the changed one: the changes are
+        then a model error the controllers do not know of.
     """
 
     name: str
     description: str
     changes: dict[str, Any]
+    design_on_base: bool = False
 
 
 #: The ladder, from ideal instruments to the base rig with a computation delay. Every
@@ -110,6 +114,14 @@ VARIANTS: tuple[Variant, ...] = (
         "base+delay",
         "the base rig plus one sample of computation delay",
         {"delay_samples": 1},
+    ),
+    Variant(
+        "eq2-plant",
+        "a model error: the magnet's force follows the theoretical law of eq. (2) (about 30 % "
+        "weaker than eq. 3 at 3-4 mm gaps), while the controllers are designed from eq. (3) "
+        "on the base rig",
+        {"force.law": "theoretical"},
+        design_on_base=True,
     ),
 )
 
@@ -174,10 +186,11 @@ def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=No
     rows = []
     for v in variants:
         r = variant_rig(rig, v)
-        sweeps = {name: sweep(r, name, plan) for name in ALL_CONTROLLERS}
-        steps = {"pd": step_responses(r, "pd", plan)}
-        disturbances, loads = events(r, ("tdc", "mpd"), plan, kinds=("spike",))
-        judged = simulated_claims(steps, sweeps, disturbances, loads, plan)
+        p = replace(plan, design_rig=rig) if v.design_on_base else plan
+        sweeps = {name: sweep(r, name, p) for name in ALL_CONTROLLERS}
+        steps = {"pd": step_responses(r, "pd", p)}
+        disturbances, loads = events(r, ("tdc", "mpd"), p, kinds=("spike",))
+        judged = simulated_claims(steps, sweeps, disturbances, loads, p)
         rows.append(Row(v, sweeps, {c.id: c for c in judged}))
         if progress is not None:
             progress.step(f"sensitivity: {v.name}")
