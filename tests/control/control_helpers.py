@@ -7,6 +7,19 @@ from scipy.linalg import expm
 Z0, I0, A, B, TS = 1e-3, 0.304, 1579.75, 32.25, 1e-3
 U_MAX = 7.66
 
+#: Plain gains near the paper's design, for tests of the protocol (not of the design).
+PD_ARGS = dict(i0=0.3, kp=95.0, kd=2.4, derivative_bandwidth=500.0, u_max=7.66)
+TDC_ARGS = dict(
+    k1=-0.019,
+    k2=-0.0011,
+    b_bar=32.25,
+    a_f=1579.75,
+    observer_gain=92.0,
+    filter_bandwidth=3000.0,
+    u_start=0.3,
+    u_max=7.66,
+)
+
 
 def zoh_plant(a, b, ts=TS):
     """Exact ZOH matrices of ``z'' = a z + b u + d``: Phi (2, 2), Gamma_u (2,), Gamma_d (2,)."""

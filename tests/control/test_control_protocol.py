@@ -4,24 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from control_helpers import PD_ARGS, TDC_ARGS, TS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from maglevkit.control import PD, TDC, ModelFollowingPD
 from maglevkit.errors import MaglevError
-
-TS = 1e-3
-PD_ARGS = dict(i0=0.3, kp=95.0, kd=2.4, derivative_bandwidth=500.0, u_max=7.66)
-TDC_ARGS = dict(
-    k1=-0.019,
-    k2=-0.0011,
-    b_bar=32.25,
-    a_f=1579.75,
-    observer_gain=92.0,
-    filter_bandwidth=3000.0,
-    u_start=0.3,
-    u_max=7.66,
-)
 
 
 def make(kind, **over):

@@ -2,7 +2,7 @@
 
 import control
 import numpy as np
-from control_helpers import TS
+from control_helpers import TDC_ARGS, TS
 
 from maglevkit.control import TDC, ModelFollowingPD
 from maglevkit.control.reference import statespace
@@ -24,17 +24,7 @@ def test_reference_step_matches_continuous_model_at_the_samples():
 
 
 def test_tdc_and_mpd_share_the_same_reference_model():
-    tdc = TDC(
-        TS,
-        k1=-0.02,
-        k2=-0.001,
-        b_bar=32.25,
-        a_f=1579.75,
-        observer_gain=92.0,
-        filter_bandwidth=3000.0,
-        u_start=0.3,
-        u_max=5.0,
-    )
+    tdc = TDC(TS, **{**TDC_ARGS, "u_max": 5.0})
     mpd = ModelFollowingPD(TS, i0=0.3, kp=100.0, kd=2.0, derivative_bandwidth=500.0, u_max=5.0)
     for c in (tdc, mpd):
         c.reset(1, 1e-3)
