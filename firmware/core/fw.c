@@ -67,9 +67,24 @@ static void stop(fw_state *fw, uint8_t reason)
     fw->stop_reason = reason;
 }
 
+#if MR_COMPENSATION
+/* The code the calibration reads: the A/D code less the coil's feedthrough at the command
+ * written at the previous sample, round(MR_COMP_CODES_PER_A * i) codes (the simulator's
+ * calibration of v - comp u; maglevkit.firmware.header.compensation). The position table
+ * covers every shift a clamped command makes; below code 0 it reads the table's start. */
+static uint16_t compensated_code(uint16_t adc_code, float command)
+{
+    const float x = MR_COMP_CODES_PER_A * command;
+    const int32_t c = (int32_t)adc_code - (int32_t)(x < 0.0f ? x - 0.5f : x + 0.5f);
+    return c < 0 ? 0u : (uint16_t)c;
+}
+#else
+#define compensated_code(adc_code, command) (adc_code)
+#endif
+
 static float onboard_command(fw_state *fw, uint16_t adc_code, uint8_t *flags)
 {
-    const float y = fw_position(adc_code);
+    const float y = fw_position(compensated_code(adc_code, fw->safety.command));
     if (fw->k == 0u) {
         mc_reset(&fw->ctrl, (mc_real)y);
     }

@@ -1,7 +1,9 @@
 """``maglev_rig.h``: what the firmware needs to know of the rig, generated from the rig file.
 
 The A/D and D/A resolutions, the position of each A/D code the safety rules pass (the
-sensor calibration as a table), the D/A code per ampere of the amplifier,
+sensor calibration as a table, widened by the codes the feedthrough compensation can
+move a reading), the compensation in codes per ampere, the D/A code per ampere of the
+amplifier,
 the sample time, the host-loop timeout and the safety limits
 (:func:`maglevkit.rt.safety.limits`, the fields of ``fs_limits`` in ``firmware/core/safety.h``
 in order). Every constant has its unit; the file's head names the rig.
@@ -52,9 +54,38 @@ def _dac_defines(ap: Any, dac_step: float) -> list[tuple[str, str, str]]:
     ]
 
 
-def position_table(rig: Any, lim: safety.Limits) -> tuple[int, np.ndarray]:
+def compensation(rig: Any, lim: safety.Limits) -> tuple[float, int]:
+    """The calibration's feedthrough compensation in A/D codes: ``(gamma, reach)``.
+
+    The simulator calibrates ``v - comp u`` volts (:func:`maglevkit.plant.kernels
+    .calibrate`, ``u`` the last command); on the board the A/D voltage is ``lo + c step``,
+    so that is the voltage of the code ``c - gamma u``, ``gamma = comp / step`` codes per
+    ampere. The board reads the position of ``c - round(gamma u)``, ``u`` the command
+    it wrote at the previous sample (clamped to +-``peak_current``, as the loop's
+    :func:`maglevkit.rt.safety.check` writes it), so the rounding moves the reading by at
+    most half a code. ``reach`` is the most codes that shift can take (with one code for
+    the float rounding); 0 without compensation.
+    """
+    sp = rig.sensor_params()
+    step = (sp[kernels.SP.adc_hi] - sp[kernels.SP.adc_lo]) / sp[kernels.SP.adc_levels]
+    gamma = float(sp[kernels.SP.comp]) / step
+    if gamma == 0.0:
+        return 0.0, 0
+    return gamma, math.floor(abs(gamma) * float(np.float32(lim.peak_current)) + 0.5) + 1
+
+
+def _compensation_defines(gamma: float) -> list[tuple[str, str, str]]:
+    """``MR_COMPENSATION`` (0: the board reads the raw code) and its codes per ampere."""
+    return [
+        ("MR_COMPENSATION", "1" if gamma else "0", "1: feedthrough compensation on"),
+        ("MR_COMP_CODES_PER_A", _f(gamma), "A/D codes of feedthrough per ampere of command"),
+    ]
+
+
+def position_table(rig: Any, lim: safety.Limits, reach: int = 0) -> tuple[int, np.ndarray]:
     """The first code and the positions (k,) m of the A/D codes that pass the rail, span
-    and window rules of ``lim``: each code's voltage calibrated in double as the simulator
+    and window rules of ``lim``, widened by ``reach`` codes on each side (not below code 1;
+    :func:`compensation`): each code's voltage calibrated in double as the simulator
     does (:func:`maglevkit.plant.kernels.calibrate`), rounded once to float.
 
     The board reads a code's position from this table (a load, against some 550 cycles
@@ -72,6 +103,7 @@ def position_table(rig: Any, lim: safety.Limits) -> tuple[int, np.ndarray]:
             f"the rig's A/D span and calibrated window must share a code; they leave [{lo}, {hi}]"
         )
     step = (sp[kernels.SP.adc_hi] - sp[kernels.SP.adc_lo]) / sp[kernels.SP.adc_levels]
+    lo, hi = max(lo - reach, 1), hi + reach
     codes = np.arange(lo, hi + 1, dtype=float)
     y = [kernels.calibrate(sp, sp[kernels.SP.adc_lo] + c * step, 0.0) for c in codes]
     return lo, np.asarray(y, dtype=np.float32).astype(float)
@@ -104,15 +136,10 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
             f"follows each reading by one sample (firmware/rigs/paper-board.toml); got "
             f"{rig.delay_samples}"
         )
-    sp, ap = rig.sensor_params(), rig.actuator_params()
-    if sp[kernels.SP.comp] != 0.0:
-        raise MaglevError(
-            "firmware needs a rig without feedthrough compensation "
-            "(sensor.calibration.compensation = 0); "
-            f"got {sp[kernels.SP.comp]:g} V/A"
-        )
+    ap = rig.actuator_params()
     lim = safety.limits(rig) if limits is None else limits
-    first, table = position_table(rig, lim)
+    gamma, reach = compensation(rig, lim)
+    first, table = position_table(rig, lim, reach)
     dac_step = (ap[kernels.AP.dac_hi] - ap[kernels.AP.dac_lo]) / ap[kernels.AP.dac_levels]
     fields = []
     for name, value in lim._asdict().items():
@@ -123,6 +150,7 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
         ("MR_ADC_BITS", str(rig.adc.bits), "bits of the A/D"),
         ("MR_POSITION_FIRST", f"{first}u", "the first A/D code of the position table"),
         ("MR_POSITION_CODES", f"{len(table)}u", "codes in the position table"),
+        *_compensation_defines(gamma),
         *_dac_defines(ap, dac_step),
         ("MR_DAC_BITS", str(rig.dac.bits), "bits of the D/A"),
         ("MR_DAC_LEVELS", f"{int(ap[kernels.AP.dac_levels])}u", "2**bits of the D/A"),
