@@ -8,9 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from maglevkit import exits
 from maglevkit.cli import main
 from maglevkit.csvfile import read_csv
 from maglevkit.plant import Rig
+from maglevkit.rt import RunLog
 
 RIGS = Path(__file__).resolve().parents[2] / "examples" / "rigs"
 QUANSER = RIGS / "quanser-maglev.toml"
@@ -81,3 +83,31 @@ def test_levitates_from_rest_through_the_cli(capsys, tmp_path, rig, controller):
     last = t >= t[-1] - 1.0
     assert abs(z[-1] - z0) < BAND
     assert np.ptp(z[last]) < BAND
+
+
+def test_maglev_run_lifts_the_magnetoshield_off_its_ground(capsys, tmp_path):
+    """``maglev run`` (the simulated rig in real time, every safety rule on): the lift-off
+    current adds the coil's feedthrough to a Hall output already at its low saturation on
+    the ground, and the output stays there (the A1302 cannot go lower), so no reading is
+    at the A/D's rail and the run holds z0. A reading at the rail still stops it."""
+    rig = Rig.from_toml(MAGNETO)
+    z0 = rig.design_z0
+    base = ["run", "--rig", str(MAGNETO), "--controller", "pd", "--setpoint", f"{z0 * 1e3:g}",
+            "--max-late", "1000"]
+    out = tmp_path / "run.csv"
+    assert main([*base, "--duration", "2.5", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "stop: completed" in text
+    true = float(text.split("final true position (simulated rig): ")[1].split()[0]) * 1e-3
+    assert abs(true - z0) < BAND
+    log = RunLog.load(out)
+    step = rig.adc.step
+    assert np.all(log.raw >= rig.sensor.output_min - 6 * rig.sensor.noise_std)
+    assert np.all(np.round((log.raw - rig.adc.v_min) / step) > 0)  # never code 0
+    lifting = (log.time >= rig.control_start) & (log.command > 0.03)
+    assert np.any(lifting & (log.raw < rig.sensor.output_min + 0.01))  # saturated, lifting
+    # a sensor wire at 0 V: the rail rule trips at once
+    assert main([*base, "--duration", "2.5", "--driver", "fault:adc-low@1.5",
+                 "--out", str(out)]) == exits.SAFETY_STOP
+    assert "stop: adc_rail" in capsys.readouterr().err
+    assert RunLog.load(out).time[-1] == pytest.approx(1.5, abs=2 * rig.sample_time)
