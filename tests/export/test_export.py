@@ -13,9 +13,8 @@ import numpy as np
 import pytest
 
 from maglevkit.control.alternatives import AFFINE, full_design, operating_point
-from maglevkit.control.design import controller_statespace, sampled_plant
 from maglevkit.errors import MaglevError
-from maglevkit.export import export_c, load_c
+from maglevkit.export import bound, export_c, load_c
 from maglevkit.export.c import HEADER, SOURCE
 from maglevkit.plant import Rig
 from maglevkit.sim import Scenario, simulate
@@ -75,34 +74,11 @@ def test_closed_loop_double_matches_python(tmp_path, paper_controllers):
 
 
 def injection_l1(controller, rig, fields):
-    """The l1 norms (m per unit) of the linearized closed loop's impulse responses from an
-    error added to the command and to each controller state in ``fields``, to the position.
-
-    The l1 norm is the exact worst-case gain from a bounded error sequence to the output
-    (peak to peak). Returns ``(l1_command, {field: l1})``.
-    """
-    lin = rig.linearize(1.5e-3)
-    ts = rig.sample_time
-    plant = sampled_plant(lin.a, lin.b, ts, rig.delay_samples)
+    """The closed loop's l1 gains at 1.5 mm (:func:`maglevkit.export.bound.injection_l1`),
+    a nonlinear law linearized about its operating point there."""
     affine = controller.name in PAPER + AFFINE
     about = None if affine else operating_point(controller, 1.5e-3)
-    k = controller_statespace(controller, about=about)
-    Ap, Bp, Cp = plant.A, plant.B, plant.C
-    A = np.block([[Ap + Bp @ k.D[:, :1] @ Cp, Bp @ k.C], [k.B[:, :1] @ Cp, k.A]])
-    C = np.hstack([Cp, np.zeros((1, k.nstates))])
-    n_p = Ap.shape[0]
-    assert np.max(np.abs(np.linalg.eigvals(A))) < 1.0
-
-    def l1(b):  # sum of |C A^k b| over 5 s: the pulse response has decayed by then
-        total, x = 0.0, b.copy()
-        for _ in range(int(round(5.0 / ts))):
-            total += abs(float((C @ x)[0]))
-            x = A @ x
-        return total
-
-    into_u = np.concatenate([Bp[:, 0], np.zeros(k.nstates)])
-    names = controller.state_names
-    return l1(into_u), {f: l1(np.eye(len(A))[n_p + names.index(f)]) for f in fields}
+    return bound.injection_l1(controller, rig, fields, 1.5e-3, about)
 
 
 def float_bound(controller, c_double, c_float, rig, y, r):

@@ -42,8 +42,10 @@ def add_parser(subparsers) -> None:
     p.add_argument(
         "--precision",
         default="double",
-        choices=("double", "float"),
-        help="the type of mc_real (default double; float for a microcontroller)",
+        choices=("double", "float", "fixed"),
+        help="the type of mc_real (default double; float for a microcontroller), or fixed: "
+        "int32 arithmetic in Q formats from the rig's ranges, with mc_update_q for firmware "
+        "(the paper's five laws)",
     )
     p.add_argument(
         "--board",
@@ -62,7 +64,9 @@ def run(args: argparse.Namespace) -> int:
 
     out = output_path("--out", args.out, "dir")
     ctrl, rig, design_specs, label = designed_controller(args)
-    exported = export_c(ctrl, precision=args.precision, rig_label=label, specs=design_specs)
+    exported = export_c(
+        ctrl, precision=args.precision, rig_label=label, specs=design_specs, rig=rig
+    )
     rig_text = None
     if args.board:
         # lazy: CLI start-up time

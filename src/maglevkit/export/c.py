@@ -7,8 +7,10 @@ The interface is fixed, so firmware and the SIL shim can rely on it::
     void    mc_reset(mc_state *s, mc_real y0);               /* as Controller.reset(1, y0) */
     mc_real mc_update(mc_state *s, mc_real y, mc_real r);   /* y, r in m; returns A */
 
-The header also defines ``MC_NAME`` (the controller's name), ``MC_SAMPLE_TIME`` (s) and the
-command limits ``MC_U_MIN``, ``MC_U_MAX`` (A), which the firmware's safety layer uses. The
+The header also defines ``MC_NAME`` (the controller's name), ``MC_PRECISION``, ``MC_SAMPLE_TIME``
+(s) and the command limits ``MC_U_MIN``, ``MC_U_MAX`` (A), which the firmware's safety layer
+uses. ``precision="fixed"`` computes in integers instead (:mod:`maglevkit.export.fixed`,
+:mod:`maglevkit.export.fixed_c`) and adds ``mc_update_q``, the integer entry point. The
 source has no dynamic memory and includes nothing but the header (``<math.h>`` for
 ``INFINITY`` when a limit is infinite). Every gain is a named ``static const`` with its
 unit, its meaning and the specification and rig it came from.
@@ -28,11 +30,14 @@ import numpy as np
 from maglevkit import __version__
 from maglevkit.atomic import write_text
 from maglevkit.errors import MaglevError
+from maglevkit.export.affine import affine_law
+from maglevkit.export.fixed import fixed_law
+from maglevkit.export.fixed_c import fixed_header, fixed_source
 from maglevkit.export.laws import CLaw, constant_values, law_of, table_values
 from maglevkit.validate import one_of
 
-#: The C types of ``mc_real``.
-PRECISIONS = {"double": "double", "float": "float"}
+#: The C types of ``mc_real``; ``fixed`` computes in int32 and keeps ``double`` at the edges.
+PRECISIONS = {"double": "double", "float": "float", "fixed": "double"}
 
 #: The file names an export writes.
 HEADER, SOURCE = "maglev_controller.h", "maglev_controller.c"
@@ -47,7 +52,7 @@ class Export:
     name : str
         The controller's name (``pd``, ``tdc-fd``, ...).
     precision : str
-        ``"double"`` or ``"float"``.
+        ``"double"``, ``"float"`` or ``"fixed"``.
     header, source : str
         The contents of ``maglev_controller.h`` and ``maglev_controller.c``.
     fields : tuple of str
@@ -107,6 +112,7 @@ def export_c(
     precision: str = "double",
     rig_label: str = "Rig.paper()",
     specs: Any = None,
+    rig: Any = None,
 ) -> Export:
     """The C form of one designed controller.
 
@@ -114,14 +120,17 @@ def export_c(
     ----------
     controller : maglevkit.control.base.Controller
         One parameter set (not a batch) of a law in :data:`maglevkit.export.laws.LAWS`.
-    precision : {"double", "float"}
-        The type of ``mc_real``.
+    precision : {"double", "float", "fixed"}
+        The type of ``mc_real``, or ``fixed``: int32 arithmetic in formats from the rig's
+        ranges (one of :data:`maglevkit.export.affine.AFFINE_LAWS`).
     rig_label : str
         How the comments name the rig the controller was designed on (a file path, or
         ``Rig.paper()``).
     specs : maglevkit.control.design.Specs, optional
         The specifications it was designed from; the comments list those that differ from
         the defaults.
+    rig : maglevkit.plant.Rig, optional
+        Needed for ``fixed``: its stops give the positions' range.
 
     Returns
     -------
@@ -131,9 +140,22 @@ def export_c(
     law = law_of(controller)
     values = constant_values(controller, law)
     intro = _provenance(controller.name, rig_label, specs, controller.sample_time)
+    if precision == "fixed":
+        return _export_fixed(controller, law, rig, intro)
     header = _header(controller, law, precision, values, intro)
     source = _source(law, precision, values, table_values(controller, law), intro)
     return Export(controller.name, precision, header, source, tuple(f.name for f in law.fields))
+
+
+def _export_fixed(controller: Any, law: CLaw, rig: Any, intro: list[str]) -> Export:
+    if rig is None:
+        raise MaglevError("precision fixed needs the rig: its stops give the positions' range")
+    plan = fixed_law(affine_law(controller), (float(rig.stops.z_min), float(rig.stops.z_max)))
+    title = f"{law.title}, in fixed point"
+    header = fixed_header(plan, controller, _comment_lines([f"{HEADER}: {title}.", *intro]),
+                          controller.sample_time)
+    source = fixed_source(plan, _comment_lines([f"{SOURCE}: {title}.", *intro]), HEADER)
+    return Export(controller.name, "fixed", header, source, plan.law.names)
 
 
 def _header(controller: Any, law: CLaw, precision: str, values: dict, intro: list[str]) -> str:
@@ -158,6 +180,7 @@ def _header(controller: Any, law: CLaw, precision: str, values: dict, intro: lis
             f"typedef {PRECISIONS[precision]} mc_real;",
             "",
             f'#define MC_NAME "{controller.name}"',
+            f'#define MC_PRECISION "{precision}"',
             f"#define MC_SAMPLE_TIME {controller.sample_time!r} /* s */",
             limits,
             "",

@@ -52,7 +52,7 @@ double sil_update(void *s, double y, double r)
 
 void sil_reset(void *s, double y0) {{ mc_reset((mc_state *)s, (mc_real)y0); }}
 unsigned sil_state_size(void) {{ return (unsigned)sizeof(mc_state); }}
-unsigned sil_real_size(void) {{ return (unsigned)sizeof(mc_real); }}
+const char *sil_precision(void) {{ return MC_PRECISION; }}
 const char *sil_name(void) {{ return MC_NAME; }}
 double sil_sample_time(void) {{ return MC_SAMPLE_TIME; }}
 double sil_u_min(void) {{ return (double)MC_U_MIN; }}
@@ -98,7 +98,7 @@ class CController(Controller):
     name : str
         ``MC_NAME`` of the export (the controller it came from).
     precision : str
-        ``"double"`` or ``"float"``: the export's ``mc_real``.
+        ``"double"``, ``"float"`` or ``"fixed"``: the export's ``MC_PRECISION``.
     directory : pathlib.Path
         Where the export was loaded from.
 
@@ -162,7 +162,7 @@ def load_c(directory: str | os.PathLike) -> CController:
     )
     reset = _bind(lib, "sil_reset", None, ctypes.c_void_p, ctypes.c_double)
     words = -(-_bind(lib, "sil_state_size", ctypes.c_uint)() // 8)
-    real_size = _bind(lib, "sil_real_size", ctypes.c_uint)()
+    precision = _bind(lib, "sil_precision", ctypes.c_char_p)().decode()
 
     @njit
     def kernel(p, s, y, r):
@@ -184,7 +184,7 @@ def load_c(directory: str | os.PathLike) -> CController:
         },
     )
     ctrl = cls(_bind(lib, "sil_sample_time", ctypes.c_double)())
-    ctrl.precision = "double" if real_size == 8 else "float"
+    ctrl.precision = precision
     ctrl.directory = src
     ctrl.reset()
     return ctrl

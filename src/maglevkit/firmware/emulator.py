@@ -90,10 +90,14 @@ class Emulator:
                 self._proc.wait()
 
     def _read(self, n: int) -> bytes:
-        data = self._out.read(n)
-        if data is None or len(data) != n:
-            code = self._proc.poll()
-            raise MaglevError(f"the emulator stopped (harness exit status {code})")
+        """``n`` bytes from the harness (an unbuffered pipe may give fewer at a time)."""
+        data = b""
+        while len(data) < n:
+            part = self._out.read(n - len(data))
+            if not part:
+                code = self._proc.poll()
+                raise MaglevError(f"the emulator stopped (harness exit status {code})")
+            data += part
         return data
 
     def send_uart(self, data: bytes) -> None:
