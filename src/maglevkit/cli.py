@@ -85,6 +85,14 @@ def _announce_compiling(command: str) -> Any:
     return note
 
 
+def _keep_designs() -> None:
+    """Keep designs on disk between commands (:mod:`maglevkit.control.cache`)."""
+    # lazy: CLI start-up time
+    from maglevkit.control import cache
+
+    cache.enable()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``maglev`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     with signals.sigterm_raises():
@@ -102,6 +110,7 @@ def _main(argv: list[str] | None) -> int:
         command = f"maglev {args.command}"
         if argv is None:  # the command itself, not a call from Python
             _announce_compiling(command)
+            _keep_designs()
         return int(args.func(args) or 0)
     except MaglevError as exc:
         print(f"{command}: error: {exc}", file=sys.stderr)

@@ -32,6 +32,7 @@ Specifications (:class:`Specs`, every field a stated default):
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import warnings
 from collections.abc import Iterable
@@ -41,6 +42,7 @@ import control
 import numpy as np
 from numba import njit
 
+from maglevkit.control import cache
 from maglevkit.control.base import Controller
 from maglevkit.control.pd import PD, ModelFollowingPD
 from maglevkit.control.reference import PAPER_OMEGA_N, PAPER_ZETA, coefficients
@@ -671,8 +673,10 @@ class LoopReport:
         The same as ``log(z) / Ts``, rad/s.
     stable : bool
         All ``|z| < 1``.
-    margins : Margins
-        At the plant input.
+    a, b : float
+        The linearization the loop is analysed on, 1/s^2 and m/(s^2 A).
+    delay : int
+        Samples of computation delay in the loop.
     about : (state, y, r) or None
         The operating point a nonlinear law was linearized about
         (:func:`controller_statespace`); ``None`` for an affine law.
@@ -683,8 +687,16 @@ class LoopReport:
     poles_z: np.ndarray
     poles_s: np.ndarray
     stable: bool
-    margins: Margins
+    a: float
+    b: float
+    delay: int
     about: tuple | None = None
+
+    @functools.cached_property
+    def margins(self) -> Margins:
+        """The :class:`Margins` at the plant input, computed on first use (most of a
+        design's time: a simulation needs only the gains)."""
+        return margins(loop_transfer(self.controller, self.a, self.b, self.delay, self.about))
 
     def warnings(self, floor: MarginFloor = MARGIN_FLOOR) -> list[str]:
         """Why this loop is not robust: unstable, or each margin below ``floor``; empty if
@@ -793,13 +805,7 @@ def loop_report(
     ps = np.full(pz.shape, -np.inf + 0j)  # z = 0: a deadbeat state (a stored past sample)
     ps[nonzero] = np.log(pz[nonzero]) / controller.sample_time
     return LoopReport(
-        controller,
-        sources,
-        pz,
-        ps,
-        bool(np.all(np.abs(pz) < 1.0)),
-        margins(loop_transfer(controller, a, b, delay, about)),
-        about,
+        controller, sources, pz, ps, bool(np.all(np.abs(pz) < 1.0)), a, b, delay, about
     )
 
 
@@ -946,8 +952,18 @@ def rig_design(rig: Any, z0: float | None = None, specs: Specs = Specs()) -> Des
     paper's lift-off experiment (0.357 A at the 5 mm gap of the paper rig). TDC changes its
     command by increments, so starting below it (``i0`` = 0.304 A at 1 mm) leaves the
     magnet on the support until the increments have made up the difference.
+
+    With :func:`maglevkit.control.cache.enable` (the ``maglev`` command), a design of the
+    same inputs by the same code is read from disk instead of computed.
     """
-    lin = rig.linearize(rig.design_z0 if z0 is None else positive("z0", z0))
+    z0 = rig.design_z0 if z0 is None else positive("z0", z0)
+    # The rig's every value, and its force law's packed data (a table file's contents).
+    inputs = (rig.to_toml_string(), rig.plant_params().tobytes().hex(), z0, specs)
+    return cache.memo("design", inputs, lambda: _rig_design(rig, z0, specs))
+
+
+def _rig_design(rig: Any, z0: float, specs: Specs) -> Design:
+    lin = rig.linearize(z0)
     return design(
         lin.z0,
         lin.i0,
