@@ -56,12 +56,14 @@ def test_linear_plant_matches_python_control_discrete_loop(linear_rig, delay, ma
 
 
 def test_batch_equals_single_runs_bitwise(paper_rig, make_pd):
-    """Noise, quantization, per-run set-points, masses, seeds and gains."""
-    n = 4
+    """Noise, quantization, per-run set-points, masses, seeds and gains. The chunks of 17
+    runs fill the integrator's vector lanes (4 runs per AVX2 instruction) and leave runs to
+    its scalar remainder; a single run is all remainder."""
+    n = 17
     kp = make_pd(paper_rig).params[0, 1] * np.linspace(0.9, 1.2, n)
     pd = make_pd(paper_rig, kp=kp)
     setpoints = np.linspace(0.8e-3, 1.6e-3, n)
-    masses = np.array([0.0, 1e-3, 2.2e-3, 0.5e-3])
+    masses = np.linspace(2.2e-3, 0.0, n)
     events = {"spikes": [(1.0, 3e-3)], "mass_steps": [(1.2, 1e-3)], "force_steps": [(1.3, 1e-3)]}
     batch = simulate(
         paper_rig,

@@ -475,7 +475,13 @@ def force(pp, z, i):
         power law F = k sgn(w) |w|^n / (gap + d0)^p with w = i + i_c (odd in w: the sign
         of a magnet's force; a steel ball's amplifier is unipolar, so w >= 0 there).
     """
-    law = pp[PP.law]
+    return law_force(pp[PP.law], pp, z, i)
+
+
+@njit(inline="always")
+def law_force(law, pp, z, i):
+    """:func:`force` for the force law ``law`` (``pp[PP.law]``), given apart so that a loop
+    compiled for one law (a constant) keeps only that law's branch."""
     if law == LAW_LINEAR:
         f = pp[LIN.F0] + pp[LIN.K_z] * (z - pp[LIN.z0]) + pp[LIN.K_i] * (i - pp[LIN.i0])
         return f, pp[LIN.K_z], pp[LIN.K_i]
@@ -529,10 +535,18 @@ def derivs(pp, z, v, i, q, f_ext, dm):
     (dz, dv, di) : tuple of float
         m/s, m/s^2, A/s.
     """
+    return law_derivs(pp[PP.law], pp[PP.mode] == MODE_CURRENT, pp, z, v, i, q, f_ext, dm)
+
+
+@njit(inline="always")
+def law_derivs(law, current, pp, z, v, i, q, f_ext, dm):
+    """:func:`derivs` for the force law ``law`` and a current source or not (``current``),
+    given apart so that a loop compiled for one law and mode (constants) keeps only their
+    branches."""
     m = pp[PP.mass] + dm
-    f, _, f_i = force(pp, z, i)
+    f, _, f_i = law_force(law, pp, z, i)
     dv = (f + f_ext) / m - pp[PP.g]
-    if pp[PP.mode] == MODE_CURRENT:
+    if current:
         tau = pp[PP.current_tau]
         di = (q - i) / tau if tau > 0.0 else 0.0
         return v, dv, di

@@ -34,10 +34,10 @@ from numba import njit
 from maglevkit import memory
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.plant.kernels import actuate, measure
+from maglevkit.plant.kernels import MODE_CURRENT, PP, actuate, measure
 from maglevkit.sim.metrics import Metrics, step_metrics
 from maglevkit.sim.scenario import Scenario, sample_index
-from maglevkit.sim.stepper import advance
+from maglevkit.sim.stepper import advance_runs
 from maglevkit.sim.trajectory import CHANNELS, OUTCOMES, Trajectory
 from maglevkit.validate import in_range, integer, positive
 
@@ -184,10 +184,18 @@ def _finite_or(x, fallback):
 
 
 def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
-    """The time loop of every run of a chunk of m runs (module docstring, steps 1-5).
+    """The time loop of the m runs of a chunk, all runs at each sample (steps 1-5 above).
+
+    At each sample, a pass over the runs measures, runs the controller, actuates and
+    records (one run at a time: the controller's kernel updates its state row); then
+    :func:`~maglevkit.sim.stepper.advance_runs` integrates every run over the interval,
+    runs innermost (vectorized). A run that stops is skipped by the first pass from then
+    on (its lanes are still integrated, and ignored).
 
     It calls the controller's kernel ``u = control(p, s, y, r)`` by the global name
-    ``control``: :func:`compiled_loop` compiles one copy of this function per kernel.
+    ``control``, and integrates under the force law ``LAW`` with ``CURRENT`` true for a
+    current source: :func:`compiled_loop` compiles one copy of this function per kernel,
+    law and mode, with those globals as constants.
 
     Parameters
     ----------
@@ -216,60 +224,68 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     m = S.shape[0]
     n_t = out.shape[2]
     h = ts / substeps
-    buf = np.zeros(delay + 1)
-    for k in range(m):
-        p = P[0] if P.shape[0] == 1 else P[k]
-        s = S[k]
-        ref_k = ref[0] if ref.shape[0] == 1 else ref[k]
-        mass_k = mass[0] if mass.shape[0] == 1 else mass[k]
-        noise_k = noise[k] if noise.shape[0] == m else noise[0]
-        z = z0[k]
-        v = v0[k]
-        i = 0.0
-        u = 0.0
-        buf[:] = 0.0
-        stop[k] = n_t
-        for j in range(n_t):
-            y = measure(sp, z, i, noise_k[j], u) + spike[0, j]
-            r = ref_k[j]
-            u = control(p, s, y, r) if j >= k_start else 0.0  # noqa: F821 (per kernel)
-            buf[j % (delay + 1)] = u
-            q = actuate(ap, buf[(j + 1) % (delay + 1)])
+    # The runs' state and held inputs, (m,) each (structure of arrays).
+    z = z0.copy()
+    v = v0.copy()
+    i = np.zeros(m)
+    u = np.zeros(m)
+    q = np.zeros(m)
+    dm = np.zeros(m)
+    buf = np.zeros((m, delay + 1))
+    alive = np.ones(m, dtype=np.bool_)
+    stop[:] = n_t
+    for j in range(n_t):
+        for k in range(m):
+            if not alive[k]:
+                continue
+            p = P[0] if P.shape[0] == 1 else P[k]
+            s = S[k]
+            y = measure(sp, z[k], i[k], noise[k if noise.shape[0] == m else 0, j], u[k])
+            y += spike[0, j]
+            r = ref[0 if ref.shape[0] == 1 else k, j]
+            uk = control(p, s, y, r) if j >= k_start else 0.0  # noqa: F821 (per kernel)
+            u[k] = uk
+            buf[k, j % (delay + 1)] = uk
+            qk = actuate(ap, buf[k, (j + 1) % (delay + 1)])
+            q[k] = qk
             if current_mode:
-                i = q
+                i[k] = qk
+            ik = i[k]
             prev = max(j - 1, 0)
-            out[_Z, k, j] = z
-            out[_V, k, j] = v
+            out[_Z, k, j] = z[k]
+            out[_V, k, j] = v[k]
             out[_R, k, j] = r
             out[_Y, k, j] = _finite_or(y, out[_Y, k, prev])
-            out[_U, k, j] = _finite_or(u, out[_U, k, prev])
-            out[_Q, k, j] = _finite_or(q, out[_Q, k, prev])
-            out[_I, k, j] = _finite_or(i, out[_I, k, prev])
+            out[_U, k, j] = _finite_or(uk, out[_U, k, prev])
+            out[_Q, k, j] = _finite_or(qk, out[_Q, k, prev])
+            out[_I, k, j] = _finite_or(ik, out[_I, k, prev])
             if model.present:
                 out[_XM, k, j] = _finite_or(s[model.x_m], out[_XM, k, prev])
                 out[_VM, k, j] = _finite_or(s[model.v_m], out[_VM, k, prev])
-            if not (np.isfinite(y) and np.isfinite(u) and np.isfinite(q) and np.isfinite(i)):
+            if not (np.isfinite(y) and np.isfinite(uk) and np.isfinite(qk) and np.isfinite(ik)):
+                alive[k] = False
                 stop[k] = j
                 _hold(out, k, j + 1)
-                break
-            if j == n_t - 1:
-                break
-            f = force[0, j]
-            dm = mass_k[j]
-            z, v, i = advance(pp, z, v, i, q, f, dm, h, substeps, z_lo, z_hi)
-            if not (
-                np.isfinite(z)
-                and np.isfinite(v)
-                and np.isfinite(i)
-                and abs(v) <= max_speed
-                and abs(i) <= max_current
+                continue
+            dm[k] = mass[0 if mass.shape[0] == 1 else k, j]
+        if j == n_t - 1:
+            break
+        advance_runs(LAW, CURRENT, pp, z, v, i, q, force[0, j], dm, h, substeps, z_lo, z_hi)  # noqa: F821
+        for k in range(m):
+            if alive[k] and not (
+                np.isfinite(z[k])
+                and np.isfinite(v[k])
+                and np.isfinite(i[k])
+                and abs(v[k]) <= max_speed
+                and abs(i[k]) <= max_current
             ):
+                alive[k] = False
                 stop[k] = j + 1
                 _hold(out, k, j + 1)
-                break
 
 
-#: The loop compiled for each controller kernel in this process (:func:`compiled_loop`).
+#: The loop compiled in this process for each controller kernel, force law and mode
+#: (:func:`compiled_loop`).
 _LOOPS: dict[Any, Any] = {}
 
 #: The folders whose modules the compiled loop is made of (the controllers' kernels, the
@@ -283,29 +299,37 @@ def _sources_stamp(files: list[Path]) -> str:
     return hashlib.sha1(repr(stats).encode()).hexdigest()[:12]
 
 
-def compiled_loop(kernel: Any) -> Any:
-    """:func:`_loop` compiled for one controller kernel, cached on disk across processes.
+def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
+    """:func:`_loop` compiled for one controller kernel and the force law and amplifier
+    mode of the plant vector ``pp``, cached on disk across processes.
 
     Numba does not cache a function that takes a function as an argument, so each kernel
-    gets its own copy of :func:`_loop` that reads it as the global ``control``. The copy is
-    named after the kernel and a digest of the files it is made of (the modules of
-    :data:`_LOOP_SOURCES` and the kernel's own), so Numba's cache (beside this module, or in
-    ``NUMBA_CACHE_DIR``) keeps one entry per kernel and an edit of any of those files
-    compiles the loop afresh. A kernel without a source file (typed at a prompt) gets a
-    loop compiled in memory only.
+    gets its own copy of :func:`_loop` that reads it as the global ``control``, and the
+    law and mode as the globals ``LAW`` and ``CURRENT`` (constants: the integrator's loop
+    over runs keeps only their branches, and vectorizes). The copy is named after them and
+    a digest of the files it is made of (the modules of :data:`_LOOP_SOURCES` and the
+    kernel's own), so Numba's cache (beside this module, or in ``NUMBA_CACHE_DIR``) keeps
+    one entry per kernel, law and mode, and an edit of any of those files compiles the loop
+    afresh. A kernel without a source file (typed at a prompt) gets a loop compiled in
+    memory only. Only the combinations a process simulates are compiled.
     """
-    if kernel not in _LOOPS:
+    law = int(pp[PP.law])
+    current = bool(pp[PP.mode] == MODE_CURRENT)
+    key = (kernel, law, current)
+    if key not in _LOOPS:
         py = kernel.py_func
         root = Path(__file__).resolve().parents[1]
         files = [f for folder in _LOOP_SOURCES for f in sorted((root / folder).glob("*.py"))]
         own = Path(py.__code__.co_filename)
         stamp = _sources_stamp([*files, own]) if own.is_file() else None
-        name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_{stamp}")
-        copy = types.FunctionType(_loop.__code__, {**globals(), "control": kernel}, name)
+        mode = "current" if current else "voltage"
+        name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_law{law}_{mode}_{stamp}")
+        scope = {**globals(), "control": kernel, "LAW": law, "CURRENT": current}
+        copy = types.FunctionType(_loop.__code__, scope, name)
         copy.__qualname__ = name
         copy.__doc__ = _loop.__doc__
-        _LOOPS[kernel] = njit(nogil=True, cache=stamp is not None)(copy)
-    return _LOOPS[kernel]
+        _LOOPS[key] = njit(nogil=True, error_model="numpy", cache=stamp is not None)(copy)
+    return _LOOPS[key]
 
 
 def sample_bytes(n_runs: int, n_samples: int) -> float:
@@ -492,7 +516,7 @@ def simulate(
     )
     t = np.arange(n_t) * ts
     window = max(1, int(round(rules.window / ts)))
-    loop = compiled_loop(type(controller).kernel)
+    loop = compiled_loop(type(controller).kernel, pp)
     slots = tuple(int(c) for c in controller.reference_slots)
     model = ModelSlots(len(slots) == 2, *(slots or (0, 0)))
     plant = PlantArgs(sp, ap, pp, current_mode, *stops)
