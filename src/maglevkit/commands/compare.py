@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     plant = plant_rig(args, rig)
     design_specs = specs(args)
     out = output_path("--out", args.out, "dir")
-    battery = Battery.quick() if args.quick else Battery()
+    battery = (Battery.quick() if args.quick else Battery()).for_rig(rig)
     with runner(args.scheduler) as where:
         print(f"running the battery ({where.name})", file=sys.stderr)
         result = compare(names, rig, plant, battery, where, design_specs)

@@ -27,6 +27,10 @@ set-point x plant-mass error; the settling time over sensor-noise factor x delay
 the region of attraction, the starts (position x velocity at the control start, set-point
 1.5 mm) from which the magnet is caught (levitating and stable).
 
+The numbers above are the paper rig's; :meth:`Battery.for_rig` maps them to another rig
+as ``maglev reproduce --rig`` maps its plan (:class:`~maglevkit.experiments.rigmap.RigMap`):
+``maglev compare --rig`` runs the mapped battery.
+
 A result is a value or ``None`` (the test failed: the magnet was not caught, or the range
 is empty); JSON holds the values in the columns' units.
 """
@@ -34,7 +38,7 @@ is empty); JSON holds the values in the columns' units.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -42,6 +46,7 @@ import numpy as np
 from maglevkit.errors import MaglevError
 from maglevkit.experiments.claims import operating_range
 from maglevkit.experiments.paper import CHOICES, HoldRule, full_design, step_time
+from maglevkit.experiments.rigmap import RigMap
 from maglevkit.experiments.runner import Batch, Runner
 from maglevkit.plant import Rig
 from maglevkit.sim import Scenario
@@ -90,7 +95,10 @@ class Battery:
     Parameters
     ----------
     sweep : tuple of float
-        Set-points of the range sweeps, m (they include 1, 1.5 and 2 mm).
+        Set-points of the range sweeps, m (they include :attr:`steps`).
+    steps : tuple of float
+        The set-points of the step columns (settling, overshoot, |e_ss|), m; the second's
+        run gives the current columns.
     step_duration, event_duration : float
         Run lengths, s.
     event_time : float
@@ -112,6 +120,7 @@ class Battery:
 
     sweep: tuple[float, ...] = field(default_factory=lambda: tuple(
         s * MM for s in _grid(0.6, 2.6, 0.1)))
+    steps: tuple[float, ...] = (1.0e-3, 1.5e-3, 2.0e-3)
     step_duration: float = 4.0
     event_duration: float = 6.0
     event_time: float = 3.0
@@ -147,6 +156,33 @@ class Battery:
             roa_positions=tuple(s * MM for s in _grid(0.0, 4.0, 1.0)),
             roa_velocities=_grid(-0.2, 0.2, 0.1),
             hold=HoldRule(settle=1.5),
+        )
+
+    def for_rig(self, rig: Any) -> Battery:
+        """This battery, made for the paper's rig, mapped to ``rig`` by
+        :class:`~maglevkit.experiments.rigmap.RigMap` (as
+        :meth:`~maglevkit.experiments.paper.Plan.for_rig` maps ``maglev reproduce``'s plan):
+        the sweeps, the step and event set-points and the starts of the region of
+        attraction about the rig's ``design_z0``; the spike, the starting velocities and
+        the hold rule's bands by its scale; the added masses by the mass ratio, the
+        impulse by both. Times, relative mass errors, noise factors and delays are kept;
+        the paper's rig maps to this battery unchanged."""
+        m = RigMap.to(rig)
+        if m.identity:
+            return self
+        return replace(
+            self,
+            sweep=m.sweep(self.sweep),
+            steps=m.positions(self.steps),
+            setpoint=m.position(self.setpoint),
+            impulse=m.impulse(self.impulse),
+            spike=m.length(self.spike),
+            added_mass=m.mass(self.added_mass),
+            mass_sweep=tuple(m.mass(x) for x in self.mass_sweep),
+            map_setpoints=m.sweep(self.map_setpoints),
+            roa_positions=m.positions(self.roa_positions),
+            roa_velocities=tuple(m.length(v) for v in self.roa_velocities),
+            hold=m.hold(self.hold),
         )
 
 
@@ -296,7 +332,7 @@ def _row(s: dict, b: Battery, anchor: float) -> tuple[dict, dict]:
         row[col], ranges[col] = _range(s[f"range_{key}"], b.sweep, anchor)
     sweep = s["range_nominal"]
     sp = np.asarray(b.sweep)
-    steps = [int(np.argmin(np.abs(sp - x))) for x in (1.0e-3, 1.5e-3, 2.0e-3)]
+    steps = [int(np.argmin(np.abs(sp - x))) for x in b.steps]
     ok = all(sweep["outcome"][k] == "levitating" for k in steps)
     row["settling_s"] = _round(max(sweep["settling_time"][k] for k in steps), 4) if ok else None
     row["overshoot_pct"] = _round(max(sweep["overshoot"][k] for k in steps), 2) if ok else None
@@ -346,7 +382,8 @@ def _maps(s: dict, b: Battery) -> dict[str, Map]:
                      "set-point", "mm", np.asarray(b.map_setpoints) / MM, "plant mass error",
                      "%", 100.0 * np.asarray(b.map_mass_errors), "max |z - r|", "mm",
                      range_map),
-        "settling": Map("settling", "settling time at 1.5 mm, blank: not levitating",
+        "settling": Map("settling", f"settling time at {b.setpoint / MM:g} mm, blank: not "
+                        "levitating",
                         "extra delay", "samples", np.asarray(b.map_delays, dtype=float),
                         "sensor noise", "x", np.asarray(b.map_noise), "settling time", "s",
                         np.where(np.isfinite(settling), settling, np.nan)),

@@ -43,6 +43,7 @@ from maglevkit.experiments.claims import (
     Recovery,
     operating_range,
 )
+from maglevkit.experiments.rigmap import RigMap
 from maglevkit.memory import BUDGET_MB
 from maglevkit.plant import Rig
 from maglevkit.sim import Save, Scenario, simulate
@@ -362,44 +363,26 @@ class Plan:
         )
 
     def for_rig(self, rig) -> Plan:
-        """This plan, made for the paper's rig, mapped to ``rig``'s range.
-
-        A position z becomes ``z0' + s (z - z0)``, with z0 and z0' the paper's and the
-        rig's ``design_z0`` and s the largest scale that keeps the paper's room on each
-        side of its design point inside the rig's stops: ``s = min((z0' - zmin') / (z0 -
-        zmin), (zmax' - z0') / (zmax - z0))``. The spike and the hold rule's bands scale by
-        s; the sweep keeps its number of points, or more so that they stay no farther
-        apart than the paper's; the added mass scales by the mass ratio, the force impulse
-        by the mass ratio times s (the paper's velocity change, in the rig's lengths).
-        Times are kept. Mapped positions are rounded to 1 nm; the paper's rig maps to this
-        plan unchanged.
+        """This plan, made for the paper's rig, mapped to ``rig``'s range by
+        :class:`~maglevkit.experiments.rigmap.RigMap` about :attr:`anchor`: the set-points
+        and the sweep (its number of points, or more so that they stay no farther apart
+        than the paper's) about the rig's ``design_z0``, the spike and the hold rule's
+        bands by its scale, the added mass by the mass ratio, the force impulse by both.
+        Times are kept; the paper's rig maps to this plan unchanged.
         """
-        paper = Rig.paper()
-        z0, z0r = paper.design_z0, float(rig.design_z0)
-        s = min((z0r - rig.stops.z_min) / (z0 - paper.stops.z_min),
-                (rig.stops.z_max - z0r) / (paper.stops.z_max - z0))
-        mass = float(rig.mass) / paper.mass
-        if s == 1.0 and mass == 1.0 and z0r == self.anchor:
+        m = RigMap.to(rig, self.anchor)
+        if m.identity:
             return self
-
-        def at(z: float) -> float:
-            return round(z0r + s * (z - self.anchor), 9)
-
-        sweep = np.asarray(self.sweep_setpoints)
-        points = max(sweep.size, int(np.ceil(s * (sweep.size - 1) - 1e-9)) + 1)
         return replace(
             self,
-            step_setpoints=tuple(at(z) for z in self.step_setpoints),
-            sweep_setpoints=tuple(
-                round(float(z), 9) for z in np.linspace(at(sweep[0]), at(sweep[-1]), points)
-            ),
-            event_setpoint=at(self.event_setpoint),
-            spike=self.spike * s,
-            force_impulse=self.force_impulse * mass * s,
-            added_mass=self.added_mass * mass,
-            anchor=z0r,
-            hold=replace(self.hold, band=self.hold.band * s,
-                         steady_band=self.hold.steady_band * s),
+            step_setpoints=m.positions(self.step_setpoints),
+            sweep_setpoints=m.sweep(self.sweep_setpoints),
+            event_setpoint=m.position(self.event_setpoint),
+            spike=m.length(self.spike),
+            force_impulse=m.impulse(self.force_impulse),
+            added_mass=m.mass(self.added_mass),
+            anchor=m.z0,
+            hold=m.hold(self.hold),
         )
 
     def to_rows(self) -> list[tuple[str, str]]:
