@@ -230,7 +230,7 @@ def layout_tables() -> str:
 
 
 # -- converters ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def code(v, lo, hi, levels):
     """The code of ``v`` V: the nearest of ``levels`` codes over [lo, hi), clipped to the span.
 
@@ -242,14 +242,14 @@ def code(v, lo, hi, levels):
     return min(max(k, 0.0), levels - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quantize(v, lo, hi, levels):
     """Round ``v`` V to the voltage of its code (:func:`code`)."""
     return lo + code(v, lo, hi, levels) * ((hi - lo) / levels)
 
 
 # -- sensor chain -------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def magnet_axial_field(bscale, radius, height, d):
     """On-axis field of a uniformly magnetized cylinder at distance ``d`` m from a face, T.
 
@@ -269,7 +269,13 @@ def sensor_voltage(sp, z, i):
     ``distance + z`` + feedthrough * i), clipped to [``v_low``, ``v_high``]. Curve kind:
     the polynomial or the spline at ``z``, + feedthrough * i, clipped.
     """
-    kind = sp[SP.kind]
+    return kind_sensor_voltage(sp[SP.kind], sp, z, i)
+
+
+@njit(inline="always")
+def kind_sensor_voltage(kind, sp, z, i):
+    """:func:`sensor_voltage` for the sensor kind ``kind`` (``sp[SP.kind]``), given apart
+    so that a loop compiled for one kind (a constant) keeps only that kind's branch."""
     if kind == SENSOR_IDEAL:
         return sp[IDEAL.gain] * z
     if kind == SENSOR_CURVE:
@@ -289,9 +295,14 @@ def sensor_voltage(sp, z, i):
 @njit(cache=True)
 def adc(sp, v):
     """The A/D converter: ``v`` V -> the voltage its code stands for, V."""
-    if sp[SP.adc_on] == 0.0:
-        return v
-    return quantize(v, sp[SP.adc_lo], sp[SP.adc_hi], sp[SP.adc_levels])
+    return switched_adc(sp[SP.adc_on] != 0.0, sp, v)
+
+
+@njit(inline="always")
+def switched_adc(on, sp, v):
+    """:func:`adc` quantizing (``on``) or ideal, given apart as :func:`kind_sensor_voltage`
+    is."""
+    return quantize(v, sp[SP.adc_lo], sp[SP.adc_hi], sp[SP.adc_levels]) if on else v
 
 
 @njit(cache=True)
@@ -306,7 +317,7 @@ def adc_code(sp, v):
     return code(v, lo, hi, levels)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def calibrate(sp, v, u):
     """The calibration: A/D reading ``v`` V -> position, m: a cubic in Horner form of
     ``v - comp u``, ``u`` the current command the software last wrote, A."""
@@ -318,7 +329,14 @@ def calibrate(sp, v, u):
 def measure(sp, z, i, noise, u):
     """Position the controller reads, m: sensor (+ ``noise`` V) -> A/D -> calibration, with
     ``u`` A the last current command (the feedthrough compensation's)."""
-    return calibrate(sp, adc(sp, sensor_voltage(sp, z, i) + noise), u)
+    return kind_measure(sp[SP.kind], sp[SP.adc_on] != 0.0, sp, z, i, noise, u)
+
+
+@njit(inline="always")
+def kind_measure(kind, adc_on, sp, z, i, noise, u):
+    """:func:`measure` for the sensor kind ``kind`` and an A/D that quantizes or not
+    (``adc_on``), given apart as :func:`kind_sensor_voltage` is."""
+    return calibrate(sp, switched_adc(adc_on, sp, kind_sensor_voltage(kind, sp, z, i) + noise), u)
 
 
 # -- actuator chain -----------------------------------------------------------------------

@@ -34,7 +34,7 @@ from numba import njit
 from maglevkit import memory
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.plant.kernels import MODE_CURRENT, PP, actuate, measure
+from maglevkit.plant.kernels import MODE_CURRENT, PP, SP, actuate, kind_measure, measure
 from maglevkit.sim.metrics import Metrics, step_metrics
 from maglevkit.sim.scenario import Scenario, sample_index
 from maglevkit.sim.stepper import advance_runs
@@ -186,16 +186,17 @@ def _finite_or(x, fallback):
 def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     """The time loop of the m runs of a chunk, all runs at each sample (steps 1-5 above).
 
-    At each sample, a pass over the runs measures, runs the controller, actuates and
-    records (one run at a time: the controller's kernel updates its state row); then
-    :func:`~maglevkit.sim.stepper.advance_runs` integrates every run over the interval,
-    runs innermost (vectorized). A run that stops is skipped by the first pass from then
-    on (its lanes are still integrated, and ignored).
+    At each sample, a pass over the runs measures (vectorized), a second runs the
+    controller, actuates and records (one run at a time: the controller's kernel updates
+    its state row); then :func:`~maglevkit.sim.stepper.advance_runs` integrates every run
+    over the interval, runs innermost (vectorized). A run that stops is skipped by the
+    second pass from then on (its lanes are still measured and integrated, and ignored).
 
     It calls the controller's kernel ``u = control(p, s, y, r)`` by the global name
-    ``control``, and integrates under the force law ``LAW`` with ``CURRENT`` true for a
-    current source: :func:`compiled_loop` compiles one copy of this function per kernel,
-    law and mode, with those globals as constants.
+    ``control``, measures with the sensor kind ``SENSOR`` and ``ADC`` true for a
+    quantizing A/D, and integrates under the force law ``LAW`` with ``CURRENT`` true for a
+    current source: :func:`compiled_loop` compiles one copy of this function for each
+    combination, with those globals as constants.
 
     Parameters
     ----------
@@ -234,16 +235,20 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     buf = np.zeros((m, delay + 1))
     alive = np.ones(m, dtype=np.bool_)
     stop[:] = n_t
+    y = np.zeros(m)
+    per_run_noise = noise.shape[0] == m
     for j in range(n_t):
+        for k in range(m):
+            row = k if per_run_noise else 0
+            y[k] = kind_measure(SENSOR, ADC, sp, z[k], i[k], noise[row, j], u[k]) + spike[0, j]  # noqa: F821
         for k in range(m):
             if not alive[k]:
                 continue
             p = P[0] if P.shape[0] == 1 else P[k]
             s = S[k]
-            y = measure(sp, z[k], i[k], noise[k if noise.shape[0] == m else 0, j], u[k])
-            y += spike[0, j]
+            yk = y[k]
             r = ref[0 if ref.shape[0] == 1 else k, j]
-            uk = control(p, s, y, r) if j >= k_start else 0.0  # noqa: F821 (per kernel)
+            uk = control(p, s, yk, r) if j >= k_start else 0.0  # noqa: F821 (per kernel)
             u[k] = uk
             buf[k, j % (delay + 1)] = uk
             qk = actuate(ap, buf[k, (j + 1) % (delay + 1)])
@@ -255,14 +260,14 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
             out[_Z, k, j] = z[k]
             out[_V, k, j] = v[k]
             out[_R, k, j] = r
-            out[_Y, k, j] = _finite_or(y, out[_Y, k, prev])
+            out[_Y, k, j] = _finite_or(yk, out[_Y, k, prev])
             out[_U, k, j] = _finite_or(uk, out[_U, k, prev])
             out[_Q, k, j] = _finite_or(qk, out[_Q, k, prev])
             out[_I, k, j] = _finite_or(ik, out[_I, k, prev])
             if model.present:
                 out[_XM, k, j] = _finite_or(s[model.x_m], out[_XM, k, prev])
                 out[_VM, k, j] = _finite_or(s[model.v_m], out[_VM, k, prev])
-            if not (np.isfinite(y) and np.isfinite(uk) and np.isfinite(qk) and np.isfinite(ik)):
+            if not (np.isfinite(yk) and np.isfinite(uk) and np.isfinite(qk) and np.isfinite(ik)):
                 alive[k] = False
                 stop[k] = j
                 _hold(out, k, j + 1)
@@ -299,14 +304,16 @@ def _sources_stamp(files: list[Path]) -> str:
     return hashlib.sha1(repr(stats).encode()).hexdigest()[:12]
 
 
-def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
-    """:func:`_loop` compiled for one controller kernel and the force law and amplifier
-    mode of the plant vector ``pp``, cached on disk across processes.
+def compiled_loop(kernel: Any, pp: np.ndarray, sp: np.ndarray) -> Any:
+    """:func:`_loop` compiled for one controller kernel, the force law and amplifier mode of
+    the plant vector ``pp`` and the sensor kind and A/D of the sensor vector ``sp``, cached
+    on disk across processes.
 
     Numba does not cache a function that takes a function as an argument, so each kernel
     gets its own copy of :func:`_loop` that reads it as the global ``control``, and the
-    law and mode as the globals ``LAW`` and ``CURRENT`` (constants: the integrator's loop
-    over runs keeps only their branches, and vectorizes). The copy is named after them and
+    law, mode, sensor kind and A/D as the globals ``LAW``, ``CURRENT``, ``SENSOR`` and
+    ``ADC`` (constants: the loops over runs keep only their branches, and vectorize). The
+    copy is named after them and
     a digest of the files it is made of (the modules of :data:`_LOOP_SOURCES` and the
     kernel's own), so Numba's cache (beside this module, or in ``NUMBA_CACHE_DIR``) keeps
     one entry per kernel, law and mode, and an edit of any of those files compiles the loop
@@ -315,16 +322,19 @@ def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
     """
     law = int(pp[PP.law])
     current = bool(pp[PP.mode] == MODE_CURRENT)
-    key = (kernel, law, current)
+    sensor = int(sp[SP.kind])
+    adc = bool(sp[SP.adc_on] != 0.0)
+    key = (kernel, law, current, sensor, adc)
     if key not in _LOOPS:
         py = kernel.py_func
         root = Path(__file__).resolve().parents[1]
         files = [f for folder in _LOOP_SOURCES for f in sorted((root / folder).glob("*.py"))]
         own = Path(py.__code__.co_filename)
         stamp = _sources_stamp([*files, own]) if own.is_file() else None
-        mode = "current" if current else "voltage"
-        name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_law{law}_{mode}_{stamp}")
-        scope = {**globals(), "control": kernel, "LAW": law, "CURRENT": current}
+        kinds = f"law{law}_{'current' if current else 'voltage'}_sensor{sensor}_adc{int(adc)}"
+        name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_{kinds}_{stamp}")
+        scope = {**globals(), "control": kernel, "LAW": law, "CURRENT": current,
+                 "SENSOR": sensor, "ADC": adc}
         copy = types.FunctionType(_loop.__code__, scope, name)
         copy.__qualname__ = name
         copy.__doc__ = _loop.__doc__
@@ -516,7 +526,7 @@ def simulate(
     )
     t = np.arange(n_t) * ts
     window = max(1, int(round(rules.window / ts)))
-    loop = compiled_loop(type(controller).kernel, pp)
+    loop = compiled_loop(type(controller).kernel, pp, sp)
     slots = tuple(int(c) for c in controller.reference_slots)
     model = ModelSlots(len(slots) == 2, *(slots or (0, 0)))
     plant = PlantArgs(sp, ap, pp, current_mode, *stops)
