@@ -66,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     # lazy: CLI start-up time
     from maglevkit.experiments import paper, reproduction
     from maglevkit.progress import Progress
+    from maglevkit.report.figures import rendering_in_parallel
     from maglevkit.report.reproduction import RunInfo, summary_text, write_report
 
     out = output_path("--out", args.out, "dir")
@@ -84,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
                    time.perf_counter() - t0)
 
     with staged_dir(out) as stage:
-        data = write_report(repro, stage, info)
+        with rendering_in_parallel():  # every PNG written before the stage is moved in
+            data = write_report(repro, stage, info)
     table = summary_text(repro)
     if args.json:
         print(json.dumps(data, indent=2, ensure_ascii=False))

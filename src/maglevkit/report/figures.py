@@ -4,16 +4,21 @@ No physics here: a figure is a list of panels, each a list of named series of (x
 numbers in the units of its axis labels. :func:`write_figure` draws the panels with
 Matplotlib's object interface (no pyplot, no display, no global state) and writes the
 same numbers as a wide CSV beside the PNG (:func:`write_panels_csv`). Both files are
-written atomically.
+written atomically. Inside :func:`rendering_in_parallel`, the PNGs are drawn by worker
+processes, one per core, while the caller goes on; the block ends when all are written.
 """
 
 from __future__ import annotations
 
+import contextlib
+import multiprocessing
 import os
 import re
+import signal
 import unicodedata
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from multiprocessing.pool import AsyncResult, Pool
 from pathlib import Path
 
 import numpy as np
@@ -144,6 +149,66 @@ def write_figure(
     if not panels:
         raise ValueError("panels must hold at least one Panel; got none")
     png = Path(path)
+    draw_png(_render, png, panels, title, dpi)
+    csv = png.with_suffix(".csv")
+    return png, write_panels_csv(csv, panels) if data is None else write_csv(csv, data)
+
+
+#: The worker pool and the PNGs it is drawing, while :func:`rendering_in_parallel` is open.
+_PARALLEL: list[tuple[Pool, list[AsyncResult]]] = []
+
+
+def draw_png(draw: Callable[..., object], *args: object) -> None:
+    """``draw(*args)``, which writes one PNG: in place, or inside
+    :func:`rendering_in_parallel` by a worker process (``draw`` and ``args`` picklable)."""
+    if not _PARALLEL:
+        draw(*args)
+        return
+    pool, pending = _PARALLEL[-1]
+    pending.append(pool.apply_async(draw, args))
+
+
+@contextlib.contextmanager
+def rendering_in_parallel(workers: int | None = None) -> Iterator[None]:
+    """Within the block, :func:`draw_png` (so :func:`write_figure`) hands each PNG to one of
+    ``workers`` processes (default: one per core) and returns at once; leaving the block
+    waits for every PNG and raises the first drawing error.
+
+    On any exception in the block or while waiting (SIGINT's ``KeyboardInterrupt``,
+    SIGTERM's :class:`~maglevkit.signals.Terminated`, a drawing error), the workers are
+    terminated at once, so a stopped command leaves no process behind and waits for
+    nothing. The workers ignore SIGINT (Ctrl-C reaches the whole process group; the caller
+    stops them) and die on SIGTERM. Where processes cannot be forked, PNGs are drawn in
+    place.
+    """
+    if "fork" not in multiprocessing.get_all_start_methods():
+        yield
+        return
+    context = multiprocessing.get_context("fork")  # the workers inherit Matplotlib loaded
+    pool = context.Pool(workers or os.cpu_count() or 1, initializer=_worker_signals)
+    pending: list[AsyncResult] = []
+    _PARALLEL.append((pool, pending))
+    try:
+        yield
+        for done in pending:
+            done.get()
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        _PARALLEL.pop()
+        pool.join()
+
+
+def _worker_signals() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _render(png: Path, panels: Sequence[Panel], title: str, dpi: int) -> None:
+    """Draw ``panels`` one above the other into the PNG ``png`` (:func:`write_figure`)."""
     fig = Figure(figsize=(8.0, 1.6 + 2.5 * len(panels)), layout="constrained")
     axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
     entries: dict = {}
@@ -167,8 +232,6 @@ def write_figure(
         fig.suptitle(title)
     with atomic_path(png) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png")
-    csv = png.with_suffix(".csv")
-    return png, write_panels_csv(csv, panels) if data is None else write_csv(csv, data)
 
 
 def _draw(ax, panel: Panel) -> None:

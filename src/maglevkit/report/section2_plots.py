@@ -19,6 +19,7 @@ from matplotlib.patches import Rectangle
 from maglevkit.atomic import atomic_path
 from maglevkit.csvfile import write_csv
 from maglevkit.experiments.section2 import ForceComparison, ForceMap, LineForces
+from maglevkit.report.figures import draw_png
 from maglevkit.units import MM
 
 
@@ -28,9 +29,13 @@ def _figure(size: tuple[float, float]):
 
 
 def _save(fig: Figure, path: Path) -> Path:
+    draw_png(_savefig, fig, path)  # in a worker inside figures.rendering_in_parallel
+    return path
+
+
+def _savefig(fig: Figure, path: Path) -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
-    return path
 
 
 def write_line_figure(
