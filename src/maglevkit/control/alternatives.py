@@ -110,7 +110,8 @@ def _pid(ctx: Context) -> tuple[Controller, dict[str, str]]:
 
 def _gain_scheduled(ctx: Context) -> tuple[Controller, dict[str, str]]:
     s = ctx.specs
-    gs = GainScheduled(ctx.design.sample_time, nodes=s.gs_nodes, z_lo=s.gs_z_lo, z_hi=s.gs_z_hi,
+    z_lo, z_hi = s.gs_span(ctx.rig, ctx.design.z0)
+    gs = GainScheduled(ctx.design.sample_time, nodes=s.gs_nodes, z_lo=z_lo, z_hi=z_hi,
                        omega_c=ctx.omega_c, zeta=s.pd_damping,
                        derivative_bandwidth=s.derivative_bandwidth, **ctx.limits, **ctx.force)
     sources = {"nodes": "gs_nodes", "z_lo": "gs_z_lo", "z_hi": "gs_z_hi",

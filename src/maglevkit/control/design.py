@@ -48,6 +48,7 @@ from maglevkit.control.pd import PD, ModelFollowingPD
 from maglevkit.control.reference import PAPER_OMEGA_N, PAPER_ZETA, coefficients
 from maglevkit.control.tdc import TDC
 from maglevkit.errors import MaglevError
+from maglevkit.plant.rigmap import RigMap
 from maglevkit.validate import finite, in_range, integer, non_negative, parse_number, positive
 
 
@@ -239,6 +240,8 @@ class Specs:
         Operating points in the gain schedule's table (an integer, 2 to 16).
     gs_z_lo, gs_z_hi : float
         The table's span, m: 0.5 to 2.5 mm covers the paper's 0.6-2.6 mm sweep but its ends.
+        On another rig a default end is mapped to the rig's design point and stops
+        (:meth:`gs_span`); a value given (``--spec``) is used as it is.
     smc_surface_pole : float
         The sliding surface's pole ``-lam``, rad/s: near the PD pair's 38 rad/s.
     smc_reaching_gain : float
@@ -304,9 +307,8 @@ class Specs:
             if not finite(name, getattr(self, name)) < 0:
                 raise MaglevError(f"{name} must be < 0 rad/s; got {getattr(self, name)!r}")
         integer("gs_nodes", self.gs_nodes, 2, 16)
-        if not positive("gs_z_hi", self.gs_z_hi) > non_negative("gs_z_lo", self.gs_z_lo):
-            raise MaglevError(f"gs_z_hi must be > gs_z_lo = {self.gs_z_lo:g} m; got "
-                              f"{self.gs_z_hi!r}")
+        positive("gs_z_hi", self.gs_z_hi)  # > gs_z_lo on the rig: gs_span
+        non_negative("gs_z_lo", self.gs_z_lo)
         for name in ("smc_reaching_gain", "smc_boundary_layer", "lqg_position", "lqg_velocity",
                      "lqg_integral", "lqg_current", "lqg_accel_noise", "lqg_position_noise"):
             positive(name, getattr(self, name))
@@ -391,6 +393,27 @@ class Specs:
             else:
                 changes[name] = parse_number(name, text)
         return dataclasses.replace(defaults, **changes)
+
+    def gs_span(self, rig: Any, z0: float) -> tuple[float, float]:
+        """The gain schedule's span on ``rig`` designed at ``z0`` m, (low, high) m: each end
+        at its default mapped from the paper's rig by :class:`~maglevkit.plant.rigmap
+        .RigMap` (``z0 + s (z - 1 mm)``, s the rig's scale), an end set explicitly as it is;
+        the paper's rig keeps 0.5-2.5 mm.
+
+        Raises
+        ------
+        MaglevError
+            When the ends cross (one set, the other mapped).
+        """
+        m = RigMap.to(rig, z0=z0)
+        defaults = Specs()
+        lo, hi = (
+            value if m.identity or value != getattr(defaults, name) else m.position(value)
+            for name, value in (("gs_z_lo", self.gs_z_lo), ("gs_z_hi", self.gs_z_hi))
+        )
+        if not hi > lo:
+            raise MaglevError(f"gs_z_hi must be > gs_z_lo = {lo:g} m on this rig; got {hi:g} m")
+        return lo, hi
 
     def changed(self) -> dict[str, Any]:
         """The fields that differ from the defaults, by name, in declaration order."""

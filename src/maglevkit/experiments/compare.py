@@ -28,7 +28,7 @@ the region of attraction, the starts (position x velocity at the control start, 
 1.5 mm) from which the magnet is caught (levitating and stable).
 
 The numbers above are the paper rig's; :meth:`Battery.for_rig` maps them to another rig
-as ``maglev reproduce --rig`` maps its plan (:class:`~maglevkit.experiments.rigmap.RigMap`):
+as ``maglev reproduce --rig`` maps its plan (:class:`~maglevkit.plant.rigmap.RigMap`):
 ``maglev compare --rig`` runs the mapped battery.
 
 A result is a value or ``None`` (the test failed: the magnet was not caught, or the range
@@ -46,9 +46,9 @@ import numpy as np
 from maglevkit.errors import MaglevError
 from maglevkit.experiments.claims import operating_range
 from maglevkit.experiments.paper import CHOICES, HoldRule, full_design, step_time
-from maglevkit.experiments.rigmap import RigMap
 from maglevkit.experiments.runner import Batch, Runner
 from maglevkit.plant import Rig
+from maglevkit.plant.rigmap import RigMap
 from maglevkit.sim import Scenario
 from maglevkit.units import MM
 
@@ -160,7 +160,7 @@ class Battery:
 
     def for_rig(self, rig: Any) -> Battery:
         """This battery, made for the paper's rig, mapped to ``rig`` by
-        :class:`~maglevkit.experiments.rigmap.RigMap` (as
+        :class:`~maglevkit.plant.rigmap.RigMap` (as
         :meth:`~maglevkit.experiments.paper.Plan.for_rig` maps ``maglev reproduce``'s plan):
         the sweeps, the step and event set-points and the starts of the region of
         attraction about the rig's ``design_z0``; the spike, the starting velocities and

@@ -43,9 +43,9 @@ from maglevkit.experiments.claims import (
     Recovery,
     operating_range,
 )
-from maglevkit.experiments.rigmap import RigMap
 from maglevkit.memory import BUDGET_MB
 from maglevkit.plant import Rig
+from maglevkit.plant.rigmap import RigMap
 from maglevkit.sim import Save, Scenario, simulate
 from maglevkit.units import MM
 from maglevkit.validate import in_range, positive
@@ -364,7 +364,7 @@ class Plan:
 
     def for_rig(self, rig) -> Plan:
         """This plan, made for the paper's rig, mapped to ``rig``'s range by
-        :class:`~maglevkit.experiments.rigmap.RigMap` about :attr:`anchor`: the set-points
+        :class:`~maglevkit.plant.rigmap.RigMap` about :attr:`anchor`: the set-points
         and the sweep (its number of points, or more so that they stay no farther apart
         than the paper's) about the rig's ``design_z0``, the spike and the hold rule's
         bands by its scale, the added mass by the mass ratio, the force impulse by both.

@@ -1,9 +1,10 @@
-"""The paper's experiments carried to another rig: one map of positions, lengths and masses.
+"""The paper rig's numbers carried to another rig: one map of positions, lengths and masses.
 
 ``maglev reproduce --rig`` (:meth:`maglevkit.experiments.paper.Plan.for_rig`) and ``maglev
 compare --rig`` (:meth:`maglevkit.experiments.compare.Battery.for_rig`) state their tests in
-the paper's numbers (set-points about its 1 mm design point, its 3 mm spike, its 2.2 g) and
-map them with :class:`RigMap`, so both follow a rig the same way.
+the paper's numbers (set-points about its 1 mm design point, its 3 mm spike, its 2.2 g), and
+the gain schedule its default span (0.5-2.5 mm, :class:`maglevkit.control.design.Specs`);
+each maps them with :class:`RigMap`, so all follow a rig the same way.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from maglevkit.plant import Rig
+from maglevkit.plant.rig import Rig
 
 
 @dataclass(frozen=True)
@@ -41,12 +42,13 @@ class RigMap:
     mass_ratio: float
 
     @classmethod
-    def to(cls, rig: Any, anchor: float | None = None) -> RigMap:
+    def to(cls, rig: Any, anchor: float | None = None, z0: float | None = None) -> RigMap:
         """The map from the paper's rig to ``rig``, about ``anchor`` m (default the paper's
-        ``design_z0``, 1 mm)."""
+        ``design_z0``, 1 mm) and the rig's design point ``z0`` m (default its
+        ``design_z0``)."""
         paper = Rig.paper()
         a = float(paper.design_z0) if anchor is None else float(anchor)
-        z0 = float(rig.design_z0)
+        z0 = float(rig.design_z0 if z0 is None else z0)
         scale = min((z0 - rig.stops.z_min) / (paper.design_z0 - paper.stops.z_min),
                     (rig.stops.z_max - z0) / (paper.stops.z_max - paper.design_z0))
         return cls(a, z0, float(scale), float(rig.mass) / paper.mass)
