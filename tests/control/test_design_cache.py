@@ -44,8 +44,11 @@ def test_a_stored_design_is_the_computed_one_bit_for_bit(folder, monkeypatch):
     again = D.rig_design(rig)
     same_design(fresh, first)
     same_design(fresh, again)
-    # margins are computed on first use, the same from a stored design
+    # margins are computed on first use, stored, and the same from the store
     assert again.loops["pd"].margins == fresh.loops["pd"].margins
+    assert len(list(folder.glob("margins-*.pickle"))) == 1
+    monkeypatch.setattr(D, "margins", no_compute)
+    assert D.rig_design(rig).loops["pd"].margins == fresh.loops["pd"].margins
 
 
 def test_another_rig_or_specs_is_designed_afresh(folder):

@@ -718,8 +718,18 @@ class LoopReport:
     @functools.cached_property
     def margins(self) -> Margins:
         """The :class:`Margins` at the plant input, computed on first use (most of a
-        design's time: a simulation needs only the gains)."""
-        return margins(loop_transfer(self.controller, self.a, self.b, self.delay, self.about))
+        design's time: a simulation needs only the gains), or read from
+        :mod:`maglevkit.control.cache` when it is on."""
+        c = self.controller
+        about = None if self.about is None else tuple(
+            np.asarray(v, dtype=float).tobytes().hex() for v in self.about
+        )
+        inputs = (type(c).__qualname__, c.params.tobytes().hex(), c.sample_time,
+                  self.a, self.b, self.delay, about)
+        return cache.memo(
+            "margins", inputs, lambda: margins(loop_transfer(c, self.a, self.b, self.delay,
+                                                             self.about))
+        )
 
     def warnings(self, floor: MarginFloor = MARGIN_FLOOR) -> list[str]:
         """Why this loop is not robust: unstable, or each margin below ``floor``; empty if
