@@ -1,11 +1,12 @@
 """Where a tick's cycles go on the ATmega328P, piece by piece, in simavr.
 
-``python benchmarks/avr_tick_profile.py [NAME ...]`` builds ``firmware/tools/profile.c``
-with each controller's float export and the paper-board rig, runs it in the lockstep
-harness, and prints the cycles (and us at 16 MHz) of a float multiply, add and divide, the
-position of an A/D code, the controller's update, the safety rules, the D/A code and the
-whole ``fw_tick``: the median of the last three of four repeats (the first starts from
-the reset state).
+``python benchmarks/avr_tick_profile.py [--precision fixed|float] [NAME ...]`` builds
+``firmware/tools/profile.c`` with each controller's export (default fixed, as the AVR
+build) and the paper-board rig, runs it in the lockstep harness, and prints the cycles (and
+us at 16 MHz) of a float multiply, add and divide, the position of an A/D code, the
+controller's update, the safety rules, the D/A code and the whole ``fw_tick`` (the integer
+position, update and D/A code with a fixed-point export): the median of the last three of
+four repeats (the first starts from the reset state).
 """
 
 from __future__ import annotations
@@ -42,10 +43,12 @@ AVR_FLAGS = [
 ]
 
 
-def profile(name: str, controller, rig, harness: Path, root: Path) -> np.ndarray:
+def profile(
+    name: str, controller, rig, harness: Path, root: Path, precision: str
+) -> np.ndarray:
     """The cycles of each piece for ``controller``: (repeats, pieces)."""
     fw = firmware_dir()
-    gen = generate(controller, rig, root / name, "rigs/paper-board.toml")
+    gen = generate(controller, rig, root / name, "rigs/paper-board.toml", precision=precision)
     elf = root / f"{name}.elf"
     core = [str(fw / "core" / f) for f in ("fw.c", "protocol.c", "safety.c")]
     subprocess.run(
@@ -76,6 +79,7 @@ def profile(name: str, controller, rig, harness: Path, root: Path) -> np.ndarray
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=["pd", "mpd", "tdc", "tdc-fd", "tdc-obs-rate"])
+    parser.add_argument("--precision", default="fixed", choices=("fixed", "float"))
     args = parser.parse_args()
     rig = Rig.from_toml(firmware_dir() / "rigs" / "paper-board.toml")
     controllers = default_controllers(rig)
@@ -84,7 +88,9 @@ def main() -> None:
         harness = build(controllers["pd"], rig, root / "build", ("harness",)).harness
         print(f"{'piece':16s}" + "".join(f"{n:>20s}" for n in args.names))
         table = {
-            n: np.median(profile(n, controllers[n], rig, harness, root)[1:], axis=0)
+            n: np.median(
+                profile(n, controllers[n], rig, harness, root, args.precision)[1:], axis=0
+            )
             for n in args.names
         }
         for k, piece in enumerate(PIECES):

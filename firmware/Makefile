@@ -1,6 +1,7 @@
 # maglevkit firmware: `make -C firmware` builds every image and prints its flash and RAM use.
 #
-#   make [CONTROLLER=pd] [RIG=rigs/paper-board.toml]  all images for one exported controller
+#   make [CONTROLLER=pd] [RIG=rigs/paper-board.toml] [PRECISION=fixed|float]
+#                                                   all images for one exported controller
 #   make avr | stm32 | stm32-qemu | arduino | host | harness     one of them
 #   make flash-avr PORT=/dev/ttyACM0                program an Uno with avrdude
 #
@@ -11,6 +12,8 @@
 
 CONTROLLER ?= pd
 RIG ?= rigs/paper-board.toml
+# fixed: int32 arithmetic, 200 us a tick on the ATmega328P; float: avr-libc soft float
+PRECISION ?= fixed
 BUILD ?= build/$(CONTROLLER)
 GEN ?= $(BUILD)/gen
 MAGLEV ?= maglev
@@ -45,7 +48,7 @@ HOST_CC ?= cc
 all: avr stm32 stm32-qemu arduino host harness
 
 $(GENERATED):
-	$(MAGLEV) export --controller $(CONTROLLER) --precision float --board --out $(GEN) \
+	$(MAGLEV) export --controller $(CONTROLLER) --precision $(PRECISION) --board --out $(GEN) \
 		$(if $(RIG),--rig $(RIG))
 
 $(BUILD)/avr/maglev.elf: avr/board.c $(CORE) $(CORE_H) $(GENERATED)

@@ -4,14 +4,21 @@
 #include <string.h>
 
 #include "maglev_rig.h"
+#ifdef MC_FIXED
+#include <math.h>
+
+#include "maglev_fixed.h"
+#endif
 
 #ifdef __AVR__
 #include <avr/pgmspace.h>
 #define FW_ROM PROGMEM
 #define FW_ROM_FLOAT(p) pgm_read_float(p)
+#define FW_ROM_I32(p) ((int32_t)pgm_read_dword(p))
 #else
 #define FW_ROM
 #define FW_ROM_FLOAT(p) (*(p))
+#define FW_ROM_I32(p) (*(p))
 #endif
 
 static const fs_limits LIMITS = MR_LIMITS;
@@ -38,6 +45,45 @@ float fw_position(uint16_t adc_code)
                                                     : (adc_code > last ? last : adc_code);
     return FW_ROM_FLOAT(&POSITIONS[c - MR_POSITION_FIRST]);
 }
+
+#ifdef MC_FIXED
+#if MF_FRAC_Y != MC_FRAC_Y || MF_FRAC_U != MC_FRAC_U
+#error "maglev_fixed.h was generated for another export's formats"
+#endif
+
+/* The same positions in counts of 2^-MC_FRAC_Y m (maglevkit.firmware.fixed_header). */
+static const int32_t POSITIONS_Q[MR_POSITION_CODES] FW_ROM = MF_POSITION_TABLE_Q;
+
+int32_t fw_position_q(uint16_t adc_code)
+{
+    const uint16_t last = (uint16_t)(MR_POSITION_FIRST + MR_POSITION_CODES - 1u);
+    const uint16_t c = adc_code < MR_POSITION_FIRST ? (uint16_t)MR_POSITION_FIRST
+                                                    : (adc_code > last ? last : adc_code);
+    return FW_ROM_I32(&POSITIONS_Q[c - MR_POSITION_FIRST]);
+}
+
+uint16_t fw_dac_code_q(int32_t amps_q)
+{
+    /* 2^16 times amps * gain + offset (a byte shift), its floor, clamped to the codes */
+    uint32_t acc = MF_DAC_BIAS;
+    MC_MAC_ADD(acc, (uint32_t)amps_q << MF_DAC_UPSHIFT, MF_DAC_K); /* fits: headroom 2 */
+    if ((int32_t)acc < 0) {
+        return 0u;
+    }
+    const uint32_t code = acc >> 16;
+    return code >= MR_DAC_LEVELS - 1u ? (uint16_t)(MR_DAC_LEVELS - 1u) : (uint16_t)code;
+}
+
+float fw_amps(int32_t amps_q) { return ldexpf((float)amps_q, -MC_FRAC_U); }
+
+/* A position, m, in counts of 2^-MC_FRAC_Y m, to nearest (mc_update_q clamps it). */
+static int32_t position_q(float m)
+{
+    const float q = floorf(ldexpf(m, MC_FRAC_Y) + 0.5f);
+    return q >= (float)MC_Y_MIN_Q ? (q <= (float)MC_Y_MAX_Q ? (int32_t)q : MC_Y_MAX_Q)
+                                  : MC_Y_MIN_Q;
+}
+#endif
 
 uint16_t fw_dac_code(float amps)
 {
@@ -82,21 +128,44 @@ static uint16_t compensated_code(uint16_t adc_code, float command)
 #define compensated_code(adc_code, command) (adc_code)
 #endif
 
-static float onboard_command(fw_state *fw, uint16_t adc_code, uint8_t *flags)
+static void take_setpoint(fw_state *fw)
 {
-    const float y = fw_position(compensated_code(adc_code, fw->safety.command));
+    fw->setpoint = fw->next_setpoint;
+#ifdef MC_FIXED
+    fw->setpoint_q = fw->next_setpoint_q;
+#endif
+    fw->next_from = 0;
+}
+
+/* The controller's command, A; with a fixed-point export also in its counts, *amps_q. */
+static float onboard_command(fw_state *fw, uint16_t adc_code, uint8_t *flags, int32_t *amps_q)
+{
+    const uint16_t code = compensated_code(adc_code, fw->safety.command);
+#ifdef MC_FIXED
+    const int32_t y = fw_position_q(code);
+    if (fw->k == 0u) {
+        mc_reset_q(&fw->ctrl, y);
+    }
+#else
+    const float y = fw_position(code);
     if (fw->k == 0u) {
         mc_reset(&fw->ctrl, (mc_real)y);
     }
+#endif
     if (fw->next_from != 0u && fw->k >= fw->next_from) {
-        fw->setpoint = fw->next_setpoint;
-        fw->next_from = 0;
+        take_setpoint(fw);
     }
+    *amps_q = 0;
     if (fw->k < fw->control_start) {
         return 0.0f;
     }
     *flags |= FW_FLAG_CONTROL;
+#ifdef MC_FIXED
+    *amps_q = mc_update_q(&fw->ctrl, y, fw->setpoint_q);
+    return fw_amps(*amps_q);
+#else
     return (float)mc_update(&fw->ctrl, (mc_real)y, (mc_real)fw->setpoint);
+#endif
 }
 
 static float host_command(fw_state *fw, uint8_t *flags)
@@ -128,8 +197,10 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
         flags |= FW_FLAG_OVERRUN;
         fw->overruns++;
     }
-    const float command = fw->mode == FW_ONBOARD ? onboard_command(fw, adc_code, &flags)
-                                                 : host_command(fw, &flags);
+    int32_t amps_q = 0;
+    const uint8_t onboard = fw->mode == FW_ONBOARD;
+    const float command = onboard ? onboard_command(fw, adc_code, &flags, &amps_q)
+                                  : host_command(fw, &flags);
     float write = 0.0f;
     const float elapsed =
         late_periods ? (float)(1u + late_periods) * MR_SAMPLE_TIME : MR_SAMPLE_TIME;
@@ -138,11 +209,20 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
         reason = FS_HOST_TIMEOUT;
         write = 0.0f;
     }
-    if (write != command && reason == FS_OK) {
+    const uint8_t as_computed = write == command;
+    if (!as_computed && reason == FS_OK) {
         flags |= FW_FLAG_CLAMPED;
     }
+#ifdef MC_FIXED
+    /* the controller's command as it is, in integers; a clamped or stopped one in float */
+    const uint16_t dac = onboard && as_computed ? fw_dac_code_q(amps_q) : fw_dac_code(write);
+#else
+    const uint16_t dac = fw_dac_code(write);
+    (void)onboard;
+    (void)amps_q;
+#endif
     const fw_record rec = {fw->mode == FW_HOST && reason == FS_OK ? MP_READING : MP_TELEMETRY,
-                           fw->k, adc_code, write, fw_dac_code(write), flags, reason};
+                           fw->k, adc_code, write, dac, flags, reason};
     put_record(fw, &rec);
     fw->k++;
     if (reason != FS_OK) {
@@ -180,15 +260,20 @@ uint8_t fw_handle(fw_state *fw, const mp_msg *msg)
         fw->control_start = mp_get_u32(b + 1);
         fw->n_samples = mp_get_u32(b + 5);
         fw->setpoint = mp_get_f32(b + 9);
+#ifdef MC_FIXED
+        fw->setpoint_q = position_q(fw->setpoint);
+#endif
         fw->next_from = 0;
         fw->configured = 1;
         return ack(fw, 1);
     case MP_SETPOINT:
         fw->next_from = mp_get_u32(b);
         fw->next_setpoint = mp_get_f32(b + 4);
+#ifdef MC_FIXED
+        fw->next_setpoint_q = position_q(fw->next_setpoint);
+#endif
         if (fw->next_from <= fw->k) {
-            fw->setpoint = fw->next_setpoint;
-            fw->next_from = 0;
+            take_setpoint(fw);
         }
         return ack(fw, 1);
     case MP_START:

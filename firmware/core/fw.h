@@ -6,6 +6,10 @@
  *   fw_handle()   from its main loop, interrupts off, for each message mp_rx_byte() gives;
  *   fw_reply(), fw_take_record(), fw_record_frame() from its main loop, to build the
  *                 frames the UART sends.
+ * With a fixed-point export (MC_FIXED) the onboard path is integers from the A/D code to
+ * the D/A code: the position table gives y in the export's format, mc_update_q the command
+ * in its format, fw_dac_code_q the D/A code; the safety rules get the command in float,
+ * converted once.
  * Two modes: onboard (the exported controller runs here, the host streams set-points)
  * and host (this board does I/O only: it sends each reading and applies the host's
  * command at the next tick, and writes 0 A when no command came for
@@ -60,6 +64,9 @@ typedef struct {
     uint32_t n_samples;     /* samples of a run, 0: until stopped */
     float setpoint;         /* m */
     float next_setpoint;    /* m, from sample next_from on */
+#ifdef MC_FIXED
+    int32_t setpoint_q, next_setpoint_q; /* the same in counts of 2^-MC_FRAC_Y m */
+#endif
     uint32_t next_from;
     /* the run, advanced by fw_tick */
     uint32_t k;
@@ -107,5 +114,17 @@ uint16_t fw_dac_code(float amps);
 
 /* The calibrated position of an A/D code, m. */
 float fw_position(uint16_t adc_code);
+
+#ifdef MC_FIXED
+/* The same in counts of 2^-MC_FRAC_Y m, as mc_update rounds the simulator's position. */
+int32_t fw_position_q(uint16_t adc_code);
+
+/* The D/A code of a command in counts of 2^-MC_FRAC_U A, in integers: fw_dac_code's
+ * floor(amps * gain + offset) within 2^-13 of a code. */
+uint16_t fw_dac_code_q(int32_t amps_q);
+
+/* A command in counts of 2^-MC_FRAC_U A as a float, A (exact for |counts| < 2^24). */
+float fw_amps(int32_t amps_q);
+#endif
 
 #endif /* MAGLEV_FW_H */

@@ -2,7 +2,8 @@
  * profile.c: the pieces of one tick, timed in simavr (benchmarks/avr_tick_profile.py).
  * Each piece runs between a rise and a fall of the timing pin (D5), as the board's tick
  * does; the emulator counts the cycles between the edges. The inputs are volatile, so the
- * compiler cannot fold them away: a healthy sample at A/D code 2900 and 0.36 A.
+ * compiler cannot fold them away: a healthy sample at A/D code 2900 and 0.36 A. With a
+ * fixed-point export the position, the update and the D/A code are the integer ones.
  */
 #include <avr/io.h>
 
@@ -25,6 +26,11 @@ volatile uint16_t code_in = 2900;
 volatile float amps_in = 0.36f, a_in = 1.2345f, b_in = 2.345f;
 volatile float sink;
 volatile uint16_t sink16;
+#ifdef MC_FIXED
+volatile int32_t y_q = 206158430L; /* 1.5 mm in counts of 2^-37 m */
+volatile int32_t amps_q = 12079596L; /* 0.36 A in counts of 2^-25 A */
+volatile int32_t sink32;
+#endif
 
 int main(void)
 {
@@ -34,6 +40,9 @@ int main(void)
     fw.configured = 1;
     fw.mode = FW_ONBOARD;
     fw.setpoint = 1.5e-3f;
+#ifdef MC_FIXED
+    fw.setpoint_q = y_q;
+#endif
     fs_state safety;
     fs_init(&LIMITS, &safety);
     mc_state ctrl;
@@ -43,11 +52,20 @@ int main(void)
         TIMED(sink = a_in * b_in);
         TIMED(sink = a_in + b_in);
         TIMED(sink = a_in / b_in);
+#ifdef MC_FIXED
+        TIMED(sink32 = fw_position_q(code_in));
+        TIMED(sink32 = mc_update_q(&ctrl, y_q, y_q));
+#else
         TIMED(sink = fw_position(code_in));
         TIMED(sink = (float)mc_update(&ctrl, (mc_real)1.5e-3f, (mc_real)1.5e-3f));
+#endif
         TIMED(sink16 = fs_check(&LIMITS, &safety, (float)code_in, amps_in, MR_SAMPLE_TIME,
                                 &write));
+#ifdef MC_FIXED
+        TIMED(sink16 = fw_dac_code_q(amps_q));
+#else
         TIMED(sink16 = fw_dac_code(amps_in));
+#endif
         TIMED(sink16 = fw_tick(&fw, code_in, 0));
     }
     for (;;) {

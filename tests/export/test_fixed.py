@@ -148,8 +148,8 @@ def test_header_states_formats_and_keeps_sparsity(rig, controllers):
     counted = np.delete(rows, copies, axis=0)
     expected = int(np.sum((counted != 0.0) & (counted != 1.0)))
     update = e.source.split("int32_t mc_update_q")[1]
-    assert update.count("MC_MUL(") == expected == 17
-    consts = re.findall(r"#define MC_K_\w+ \d+u /\* ([^*]+)\*/", e.source)
+    assert update.count("MC_MAC_") == expected == 17
+    consts = re.findall(r"#define MC_K_\w+ \d+UL /\* ([^*]+)\*/", e.source)
     assert len(consts) == 17 and all("= +K 2^-" in d or "= -K 2^-" in d for d in consts)
 
 

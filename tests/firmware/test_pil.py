@@ -1,12 +1,13 @@
 """PIL: the ATmega328P firmware in simavr, in lockstep with the plant, against SIL.
 
-The same exported float code runs on the host in the simulator (SIL) and on the emulated
-processor (PIL), from rest, with the set-point stepped to 1.5 mm at the control start. The
-board samples and latches on its timer's grid, one sample of delay, as the board rig
-says. Required: the true positions agree within one A/D code of position (about 3.3 um)
-over at least 2 s of emulated time; measured: they agree exactly (0 m): the converters act
-on the same grid, and the board's float commands, a few units in the last place from the
-host's, give the same D/A codes.
+The same exported code (fixed point, as the AVR build uses by default) runs on the host in
+the simulator (SIL) and on the emulated processor (PIL), from rest, with the set-point
+stepped to 1.5 mm at the control start. The board samples and latches on its timer's grid,
+one sample of delay, as the board rig says. Required: the true positions agree within one
+A/D code of position (about 3.3 um) over at least 2 s of emulated time; measured: they
+agree exactly (0 m): the converters act on the same grid, the integer update gives the
+host's bits (the AVR's multiply is assembly, the host's its C reference), and the integer
+D/A scaling the simulator's codes.
 """
 
 import numpy as np
@@ -30,7 +31,15 @@ def test_pil_agrees_with_sil(tmp_path, board_rig, board_controllers, name):
     assert r.overruns == 0 and r.cycles.size >= 2000
     assert r.cycles.max() < F_CPU // 1000  # every tick ends within its period
     assert all(v == 0 for k, v in r.dropped.items() if not k.endswith(("accepted", "lost")))
-    # avr-libc's float library does not round every operation as the host's IEEE
-    # arithmetic does: the commands part by a few units in the last place (measured
-    # 1.2e-6 A at most), too little to move a 12-bit D/A code here.
-    np.testing.assert_allclose(r.u_pil, r.u_sil, rtol=0, atol=5e-6)
+    # the same integers, bit for bit; the telemetry carries them as float
+    np.testing.assert_array_equal(r.u_pil, r.u_sil.astype(np.float32))
+
+
+def test_pil_tdc_fixed_agrees_with_sil(tmp_path, board_rig, board_controllers):
+    """The paper's literal TDC (eq. 20) in fixed point: on this rig it does not hold the
+    set-point (it rises to the coil's face, as the double law does in simulation), but the
+    board follows SIL exactly."""
+    r = pil(board_rig, board_controllers["tdc"], duration=2.0, workdir=tmp_path)
+    assert r.max_abs_dz_m <= r.bound_m and r.z_pil.size == 2001
+    np.testing.assert_array_equal(r.u_pil, r.u_sil.astype(np.float32))
+    assert r.overruns == 0 and r.cycles.max() < F_CPU // 1000

@@ -20,8 +20,8 @@ from maglevkit.commands.options import (
     output_path,
 )
 
-#: The firmware's rig header that ``--board`` writes.
-RIG_HEADER = "maglev_rig.h"
+#: The firmware's rig headers that ``--board`` writes.
+RIG_HEADER, FIXED_HEADER = "maglev_rig.h", "maglev_fixed.h"
 
 
 def add_parser(subparsers) -> None:
@@ -51,7 +51,8 @@ def add_parser(subparsers) -> None:
         "--board",
         action="store_true",
         help="also write DIR/maglev_rig.h for the firmware: the rig's converters, calibration, "
-        "amplifier scaling and safety limits (docs/firmware.md)",
+        "amplifier scaling and safety limits, and with --precision fixed DIR/maglev_fixed.h, "
+        "the positions and D/A scaling in the export's formats (docs/firmware.md)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="directory to write into")
     p.set_defaults(func=run)
@@ -67,17 +68,20 @@ def run(args: argparse.Namespace) -> int:
     exported = export_c(
         ctrl, precision=args.precision, rig_label=label, specs=design_specs, rig=rig
     )
-    rig_text = None
+    boards = {}
     if args.board:
         # lazy: CLI start-up time
+        from maglevkit.firmware.fixed_header import fixed_rig_header
         from maglevkit.firmware.header import rig_header
 
-        rig_text = rig_header(rig, label)  # checked before anything is written
+        boards[RIG_HEADER] = rig_header(rig, label)  # checked before anything is written
+        if args.precision == "fixed":
+            boards[FIXED_HEADER] = fixed_rig_header(ctrl, rig, label)
     with staged_dir(out) as stage:  # the C files appear at once
         header, source = exported.write(stage)
-        if rig_text is not None:
-            write_text(stage / RIG_HEADER, rig_text)
+        for name, text in boards.items():
+            write_text(stage / name, text)
     print(f"wrote {out / header.name} and {out / source.name} ({ctrl.name}, {args.precision})")
-    if rig_text is not None:
-        print(f"wrote {out / RIG_HEADER}")
+    for name in boards:
+        print(f"wrote {out / name}")
     return 0

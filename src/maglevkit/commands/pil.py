@@ -1,6 +1,7 @@
 """``maglev pil``: the ATmega328P firmware in simavr, in lockstep with the plant, against SIL.
 
-Builds the firmware with the float export of the designed controller (on the board's rig,
+Builds the firmware with the fixed-point export of the designed controller (``--precision
+float`` for the float one; on the board's rig,
 ``firmware/rigs/paper-board.toml`` by default, with its sensor noise off so the two runs
 are comparable), runs it cycle-accurately in closed loop with the plant, and compares the
 true position with the SIL run of the same exported C (``docs/firmware.md``).
@@ -30,6 +31,12 @@ def add_parser(subparsers) -> None:
     add_board_options(p)
     p.add_argument("--duration", default="2", metavar="S", help="emulated time, s (default 2)")
     p.add_argument("--setpoint", default="1.5", metavar="MM", help="set-point, mm (default 1.5)")
+    p.add_argument(
+        "--precision",
+        default="fixed",
+        choices=("fixed", "float"),
+        help="the export the firmware runs (default fixed, as the AVR build)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -47,14 +54,23 @@ def run(args: argparse.Namespace) -> int:
     if not lo < setpoint < hi:
         raise MaglevError(f"--setpoint must lie in ({lo:g}, {hi:g}) mm; got {args.setpoint!r}")
     result = pil(
-        rig, ctrl, duration=duration, setpoint=setpoint * 1e-3, rig_label=path, specs=design_specs
+        rig,
+        ctrl,
+        duration=duration,
+        setpoint=setpoint * 1e-3,
+        rig_label=path,
+        specs=design_specs,
+        precision=args.precision,
     )
     out = result.summary()
     if args.json:
         print(json.dumps(out))
     else:
         c, us = out["cycles_per_update"], out["us_per_update_at_16MHz"]
-        print(f"PIL {args.controller} on the emulated ATmega328P (simavr, 16 MHz), {duration:g} s")
+        print(
+            f"PIL {args.controller} ({args.precision}) on the emulated ATmega328P (simavr, "
+            f"16 MHz), {duration:g} s"
+        )
         print(
             f"largest |z_PIL - z_SIL|: {out['max_abs_dz_m'] * 1e6:.3f} um "
             f"(bound: one A/D code, {out['bound_m'] * 1e6:.3f} um)"

@@ -9,9 +9,10 @@ The header keeps the fixed interface (``mc_real`` is ``double``: ``mc_reset`` an
 
 It states every format (``MC_FRAC_*``), each member's and input's range, and each
 update's derived error bound. The source holds one named integer constant per coefficient
-(with its real value, unit and scale) and the multiply ``mc_mulhi``: inline assembly on an
-AVR with a hardware multiplier (10 ``mul`` instructions), and its C reference elsewhere,
-which computes the same bits.
+(with its real value, unit and scale); the header holds the multiply ``mc_mulhi`` (a
+board scales its D/A code with it too): inline assembly on an AVR with a hardware
+multiplier (10 ``mul`` instructions, 68 cycles in simavr against 168 for a float multiply),
+and its C reference elsewhere, which computes the same bits.
 """
 
 from __future__ import annotations
@@ -20,53 +21,64 @@ from typing import Any
 
 from maglevkit.export.fixed import FixedLaw, Row
 
-_MULHI = """\
-/* mc_mulhi(a, b): floor(sum / 2^32) of the byte products a_i b_j with i + j >= 3 of the
- * unsigned a * b, in (T - 4, T] of T = a b / 2^32. MC_MUL(x, k) is the term k x of a signed
- * x: (x + 2^31) k / 2^32, whose k / 2 each row's bias takes back, with 2 a term that
- * centres the truncation. */
-#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(MC_MULHI_REFERENCE)
-static inline uint32_t mc_mulhi(uint32_t a, uint32_t b)
-{
-    uint32_t r;
-    uint8_t g, z;
-    __asm__("clr %[z]\\n\\t"
-            "mul %B[a], %D[b]\\n\\t movw %A[r], r0\\n\\t"
-            "mul %D[a], %D[b]\\n\\t movw %C[r], r0\\n\\t"
-            "mul %C[a], %C[b]\\n\\t add %A[r], r0\\n\\t adc %B[r], r1\\n\\t"
-            "adc %C[r], %[z]\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %D[a], %B[b]\\n\\t add %A[r], r0\\n\\t adc %B[r], r1\\n\\t"
-            "adc %C[r], %[z]\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %C[a], %D[b]\\n\\t add %B[r], r0\\n\\t adc %C[r], r1\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %D[a], %C[b]\\n\\t add %B[r], r0\\n\\t adc %C[r], r1\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %A[a], %D[b]\\n\\t mov %[g], r0\\n\\t add %A[r], r1\\n\\t"
-            "adc %B[r], %[z]\\n\\t adc %C[r], %[z]\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %B[a], %C[b]\\n\\t add %[g], r0\\n\\t adc %A[r], r1\\n\\t"
-            "adc %B[r], %[z]\\n\\t adc %C[r], %[z]\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %C[a], %B[b]\\n\\t add %[g], r0\\n\\t adc %A[r], r1\\n\\t"
-            "adc %B[r], %[z]\\n\\t adc %C[r], %[z]\\n\\t adc %D[r], %[z]\\n\\t"
-            "mul %D[a], %A[b]\\n\\t add %[g], r0\\n\\t adc %A[r], r1\\n\\t"
-            "adc %B[r], %[z]\\n\\t adc %C[r], %[z]\\n\\t adc %D[r], %[z]\\n\\t"
-            "clr __zero_reg__"
-            : [r] "=&r"(r), [g] "=&r"(g), [z] "=&r"(z)
-            : [a] "r"(a), [b] "r"(b)
-            : "r0");
-    return r;
+#: The accumulator's bytes A-D are columns 4-7 of the 64-bit sum; column 3 is the guard g.
+_COLUMN_ADDS = {
+    3: "add %[g], r0\n\tadc %A[acc], r1\n\tadc %B[acc], %[z]\n\tadc %C[acc], %[z]\n\t"
+    "adc %D[acc], %[z]",
+    4: "add %A[acc], r0\n\tadc %B[acc], r1\n\tadc %C[acc], %[z]\n\tadc %D[acc], %[z]",
+    5: "add %B[acc], r0\n\tadc %C[acc], r1\n\tadc %D[acc], %[z]",
+    6: "add %C[acc], r0\n\tadc %D[acc], r1",
 }
-#else
-static uint32_t mc_mulhi(uint32_t a, uint32_t b)
-{
+
+
+def _mac_asm() -> str:
+    """The AVR instructions of ``acc += mulhi(a, k)``: each byte of ``k`` loaded once, the
+    10 byte products with i + j >= 3 added into the accumulator's columns."""
+    lines = ["clr %[g]", "clr %[z]"]
+    for j, byte in zip((3, 2, 1, 0), ("hhi8", "hlo8", "hi8", "lo8"), strict=True):
+        lines.append(f"ldi %[t], {byte}(%[k])")
+        for i in range(3 - j, 4):
+            lines.append(f"mul %{'ABCD'[i]}[a], %[t]")
+            lines.append(_COLUMN_ADDS[i + j])
+    lines.append("clr __zero_reg__")
+    return "".join(f'"{part}\\n\\t"' for ln in lines for part in ln.split("\n\t"))
+
+
+_COMPLEMENT = '"com %A[acc]\\n\\t" "com %B[acc]\\n\\t" "com %C[acc]\\n\\t" "com %D[acc]\\n\\t"'
+
+_MULHI = f"""\
+/* mc_mulhi(a, b): floor(sum / 2^32) of the byte products a_i b_j with i + j >= 3 of the
+ * unsigned a * b, in (T - 4, T] of T = a b / 2^32. MC_MAC_ADD(acc, x, k) adds the term
+ * k x of a signed x to the uint32 acc as mc_mulhi(x + 2^31, k), whose k / 2 each row's
+ * bias takes back, with 2 a term that centres the truncation; MC_MAC_SUB subtracts it
+ * (as ~(~acc + term)). k is a constant. On an AVR with a multiplier they are assembly
+ * (10 mul, 67 cycles); elsewhere the C reference, which gives the same bits. */
+static inline uint32_t mc_mulhi(uint32_t a, uint32_t b)
+{{
     uint64_t sum = 0;
-    for (unsigned i = 0; i < 4u; i++) {
-        for (unsigned j = 3u - i; j < 4u; j++) {
+    for (unsigned i = 0; i < 4u; i++) {{
+        for (unsigned j = 3u - i; j < 4u; j++) {{
             const uint32_t p = ((a >> (8u * i)) & 0xFFu) * ((b >> (8u * j)) & 0xFFu);
             sum += (uint64_t)p << (8u * (i + j));
-        }
-    }
+        }}
+    }}
     return (uint32_t)(sum >> 32);
-}
+}}
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(MC_MULHI_REFERENCE)
+#define MC_MAC_ASM(mc_acc, mc_x, mc_k, pre, post)                                              \\
+    do {{                                                                              \\
+        uint8_t mc_g, mc_z, mc_t;                                                     \\
+        __asm__(pre {_mac_asm()} post                                                 \\
+                : [acc] "+&r"(mc_acc), [g] "=&r"(mc_g), [z] "=&r"(mc_z), [t] "=&d"(mc_t) \\
+                : [a] "r"((uint32_t)(mc_x) ^ 0x80000000u), [k] "n"(mc_k)                    \\
+                : "r0");                                                              \\
+    }} while (0)
+#define MC_MAC_ADD(mc_acc, mc_x, mc_k) MC_MAC_ASM(mc_acc, mc_x, mc_k, "", "")
+#define MC_MAC_SUB(mc_acc, mc_x, mc_k) MC_MAC_ASM(mc_acc, mc_x, mc_k, {_COMPLEMENT}, {_COMPLEMENT})
+#else
+#define MC_MAC_ADD(acc, x, k) ((acc) += mc_mulhi((uint32_t)(x) ^ 0x80000000u, (k)))
+#define MC_MAC_SUB(acc, x, k) ((acc) -= mc_mulhi((uint32_t)(x) ^ 0x80000000u, (k)))
 #endif
-#define MC_MUL(x, k) mc_mulhi((uint32_t)(x) ^ 0x80000000u, (k))
 """
 
 
@@ -74,8 +86,12 @@ def _c_name(row: str, source: str = "") -> str:
     return (f"{row}_{source}" if source else row).upper()
 
 
-def _source_expr(source: str) -> str:
-    return source if source in ("y", "r") else f"s->{source}"
+def _source_expr(source: str, saved: frozenset[str] = frozenset()) -> str:
+    """How a row reads ``source`` before the update: an input, a member, or a member's old
+    value saved before its row stored the new one."""
+    if source in ("y", "r"):
+        return source
+    return f"{source}_old" if source in saved else f"s->{source}"
 
 
 def _units(plan: FixedLaw) -> dict[str, str]:
@@ -97,7 +113,7 @@ def _constants(plan: FixedLaw) -> list[str]:
         name = "U_FREE" if row.name == "u" else _c_name(row.name)
         for t in row.terms:
             lines.append(
-                f"#define MC_K_{_c_name(name, t.source)} {t.k}u /* "
+                f"#define MC_K_{_c_name(name, t.source)} {t.k}UL /* "
                 f"{_coefficient_unit(units, row.name, t.source)}: {t.source} in {row.name}, "
                 f"{t.coefficient!r} = {'+' if t.sign > 0 else '-'}K 2^-{t.exponent} */"
             )
@@ -109,37 +125,53 @@ def _constants(plan: FixedLaw) -> list[str]:
     return lines
 
 
-def _row_expr(row: Row) -> str:
-    """The int32 value of ``row`` from the state before the update and the inputs."""
+def _row_lines(row: Row, target: str, saved: frozenset[str] = frozenset()) -> list[str]:
+    """The statements that store ``row``'s int32 value, from the state before the update
+    and the inputs, into ``target``."""
     if row.copy is not None:
-        return _source_expr(row.copy)
+        return [f"    {target} = {_source_expr(row.copy, saved)};"]
     name = "U_FREE" if row.name == "u" else _c_name(row.name)
-    parts = [f"MC_BIAS_{name}"]
+    lines = ["    {", f"        uint32_t acc = MC_BIAS_{name};"]
     for t in row.terms:
-        sign = "+" if t.sign > 0 else "-"
-        parts.append(f"{sign} MC_MUL({_source_expr(t.source)}, MC_K_{_c_name(name, t.source)})")
-    total = "(" + "\n                              ".join(parts) + ")"
-    if row.shift:
-        total = f"({total} << {row.shift})"
-    adds = "".join(f" + (uint32_t){_source_expr(a)}" for a in row.adds)
-    return f"(int32_t)({total}{adds})"
+        op = "ADD" if t.sign > 0 else "SUB"
+        k = f"MC_K_{_c_name(name, t.source)}"
+        lines.append(f"        MC_MAC_{op}(acc, {_source_expr(t.source, saved)}, {k});")
+    total = f"(acc << {row.shift})" if row.shift else "acc"
+    adds = "".join(f" + (uint32_t){_source_expr(a, saved)}" for a in row.adds)
+    lines += [f"        {target} = (int32_t)({total}{adds});", "    }"]
+    return lines
+
+
+def _reads(row: Row) -> set[str]:
+    if row.copy is not None:
+        return {row.copy}
+    return {t.source for t in row.terms} | set(row.adds)
 
 
 def _update_q(plan: FixedLaw) -> list[str]:
+    """``mc_update_q``: the command first (it reads the whole old state), then each member
+    stored as soon as no row left reads its old value, so few values stay live (on an AVR
+    they would not fit its registers); a member in a cycle (x_m, v_m) saves its old value."""
     lines = [
         "int32_t mc_update_q(mc_state *s, int32_t y, int32_t r)",
         "{",
         "    y = mc_clamp(y, MC_Y_MIN_Q, MC_Y_MAX_Q);",
         "    r = mc_clamp(r, MC_Y_MIN_Q, MC_Y_MAX_Q);",
+        "    int32_t u;",
+        *_row_lines(plan.command, "u"),
+        "    u = mc_clamp(u, MC_U_MIN_Q, MC_U_MAX_Q);",
     ]
-    computed = [row for row in plan.rows if row.copy is None]
-    for row in computed:
-        lines.append(f"    const int32_t {row.name} = {_row_expr(row)};")
-    free = _row_expr(plan.command)
-    lines.append(f"    const int32_t u = mc_clamp({free}, MC_U_MIN_Q, MC_U_MAX_Q);")
-    for row in plan.rows:
-        value = "u" if row.copy == "u" else row.name if row.copy is None else row.copy
-        lines.append(f"    s->{row.name} = {value};")
+    left = [row for row in plan.rows if row.copy != "u"]
+    saved: set[str] = set()
+    while left:
+        free = [row for row in left if not any(row.name in _reads(o) for o in left if o is not row)]
+        row = free[0] if free else left[0]
+        if not free:
+            lines.append(f"    const int32_t {row.name}_old = s->{row.name};")
+            saved.add(row.name)
+        lines += _row_lines(row, f"s->{row.name}", frozenset(saved))
+        left.remove(row)
+    lines += [f"    s->{row.name} = u;" for row in plan.rows if row.copy == "u"]
     lines += ["    return u;", "}"]
     return lines
 
@@ -183,6 +215,7 @@ def fixed_header(plan: FixedLaw, controller: Any, comment: str, sample_time: flo
             "",
             "#include <stdint.h>",
             "",
+            _MULHI,
             "typedef double mc_real; /* the SI interface: converted at the edges */",
             "",
             f'#define MC_NAME "{controller.name}"',
@@ -236,7 +269,6 @@ def fixed_source(plan: FixedLaw, comment: str, header: str) -> str:
             "",
             "#include <math.h>",
             "",
-            _MULHI,
             "static int32_t mc_clamp(int32_t x, int32_t lo, int32_t hi)",
             "{",
             "    return x < lo ? lo : (x > hi ? hi : x);",

@@ -20,10 +20,15 @@ from typing import Any
 from maglevkit.errors import MaglevError
 from maglevkit.export import export_c
 from maglevkit.export.c import HEADER, SOURCE
+from maglevkit.firmware.fixed_header import fixed_rig_header
 from maglevkit.firmware.header import rig_header
 
-#: The rig header's file name.
-RIG_HEADER = "maglev_rig.h"
+#: The rig header's file name, and a fixed-point export's rig header.
+RIG_HEADER, FIXED_HEADER = "maglev_rig.h", "maglev_fixed.h"
+
+#: The export the firmware is built with by default: fixed point, which meets 200 us a
+#: tick on the ATmega328P (docs/firmware.md); ``precision="float"`` remains.
+PRECISION = "fixed"
 
 #: What each make target needs on the PATH, for a clear message when it is missing.
 TOOLS = {
@@ -65,11 +70,23 @@ def missing_tools(targets: tuple[str, ...]) -> list[str]:
     return sorted(n for n in names if shutil.which(n) is None)
 
 
-def generate(controller: Any, rig: Any, out: Path, rig_label: str, specs: Any = None) -> Path:
-    """Write the float export of ``controller`` and the rig header into ``out``."""
+def generate(
+    controller: Any,
+    rig: Any,
+    out: Path,
+    rig_label: str,
+    specs: Any = None,
+    precision: str = PRECISION,
+) -> Path:
+    """Write the export of ``controller`` in ``precision`` and the rig header into ``out``
+    (and ``maglev_fixed.h`` for a fixed-point export)."""
     header = rig_header(rig, rig_label)
-    export_c(controller, precision="float", rig_label=rig_label, specs=specs).write(out)
+    exported = export_c(controller, precision=precision, rig_label=rig_label, specs=specs, rig=rig)
+    exported.write(out)
     (out / RIG_HEADER).write_text(header, encoding="utf-8")
+    if precision == "fixed":
+        text = fixed_rig_header(controller, rig, rig_label)
+        (out / FIXED_HEADER).write_text(text, encoding="utf-8")
     return out
 
 
@@ -123,8 +140,10 @@ def build(
     rig_label: str = "Rig.paper()",
     specs: Any = None,
     make_vars: dict[str, str] | None = None,
+    precision: str = PRECISION,
 ) -> Build:
-    """Generate the controller and rig header, then ``make`` ``targets`` into ``root``.
+    """Generate the controller (in ``precision``) and rig header, then ``make``
+    ``targets`` into ``root``.
 
     Raises
     ------
@@ -142,8 +161,9 @@ def build(
     out = Build(Path(root).resolve(), Path(root).resolve() / "gen")
     out.gen.mkdir(parents=True, exist_ok=True)
     if not all((out.gen / f).is_file() for f in (HEADER, SOURCE, RIG_HEADER)):
-        generate(controller, rig, out.gen, rig_label, specs)
+        generate(controller, rig, out.gen, rig_label, specs, precision)
     args = [f"BUILD={out.root}", f"GEN={out.gen}", f"CONTROLLER={controller.name}"]
+    args.append(f"PRECISION={precision}")
     args += [f"{k}={v}" for k, v in (make_vars or {}).items()]
     done = subprocess.run(
         ["make", "--no-print-directory", "-C", str(firmware_dir()), *targets, *args],

@@ -37,18 +37,25 @@ def _f(x: float) -> str:
     return f"({text})" if text.startswith("-") else text
 
 
+def dac_scaling(ap: Any, dac_step: float) -> tuple[float, float]:
+    """The D/A code of a command as floor(amps * gain + offset): ``(gain, offset)``, the
+    D/A's rounding to the nearest code with its span's low end and the amplifier's volts
+    per ampere folded in (codes per A, codes)."""
+    return ap[kernels.AP.volts_per_amp] / dac_step, 0.5 - ap[kernels.AP.dac_lo] / dac_step
+
+
 def _dac_defines(ap: Any, dac_step: float) -> list[tuple[str, str, str]]:
-    """The D/A code of a command as floor(amps * gain + offset), the D/A's rounding to the
-    nearest code with its span's low end and the amplifier's volts per ampere folded in."""
+    """``MR_DAC_CODES_PER_A`` and ``MR_DAC_OFFSET`` (:func:`dac_scaling`)."""
+    gain, offset = dac_scaling(ap, dac_step)
     return [
         (
             "MR_DAC_CODES_PER_A",
-            _f(ap[kernels.AP.volts_per_amp] / dac_step),
+            _f(gain),
             "D/A codes per ampere of command (volts per ampere / volts per code)",
         ),
         (
             "MR_DAC_OFFSET",
-            _f(0.5 - ap[kernels.AP.dac_lo] / dac_step),
+            _f(offset),
             "codes: 0.5 (round to nearest) less the span's low end in codes",
         ),
     ]
@@ -82,11 +89,14 @@ def _compensation_defines(gamma: float) -> list[tuple[str, str, str]]:
     ]
 
 
-def position_table(rig: Any, lim: safety.Limits, reach: int = 0) -> tuple[int, np.ndarray]:
+def position_table(
+    rig: Any, lim: safety.Limits, reach: int = 0, exact: bool = False
+) -> tuple[int, np.ndarray]:
     """The first code and the positions (k,) m of the A/D codes that pass the rail, span
     and window rules of ``lim``, widened by ``reach`` codes on each side (not below code 1;
     :func:`compensation`): each code's voltage calibrated in double as the simulator
-    does (:func:`maglevkit.plant.kernels.calibrate`), rounded once to float.
+    does (:func:`maglevkit.plant.kernels.calibrate`), rounded once to float (in double
+    with ``exact``).
 
     The board reads a code's position from this table (a load, against some 550 cycles
     of float arithmetic on the ATmega328P), and it is the value a float controller gets
@@ -106,7 +116,7 @@ def position_table(rig: Any, lim: safety.Limits, reach: int = 0) -> tuple[int, n
     lo, hi = max(lo - reach, 1), hi + reach
     codes = np.arange(lo, hi + 1, dtype=float)
     y = [kernels.calibrate(sp, sp[kernels.SP.adc_lo] + c * step, 0.0) for c in codes]
-    return lo, np.asarray(y, dtype=np.float32).astype(float)
+    return lo, np.asarray(y) if exact else np.asarray(y, dtype=np.float32).astype(float)
 
 
 def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) -> str:

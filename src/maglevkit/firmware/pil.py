@@ -1,11 +1,13 @@
 """Processor in the loop: the ATmega328P firmware, emulated cycle by cycle, on the plant.
 
-:func:`pil` builds the firmware with the float export of a designed controller, runs it in
-simavr in lockstep with the plant (:mod:`maglevkit.firmware.emulator`), and compares the
-true position with the SIL run of the same exported code (the float export compiled on
-the host, :func:`maglevkit.export.load_c`, in :func:`maglevkit.sim.simulate`). The two
-differ only by what the processor adds: its float arithmetic, and its time (the D/A
-latches a command some microseconds after the A/D sampled, where SIL applies it at once).
+:func:`pil` builds the firmware with the fixed-point (or float) export of a designed
+controller, runs it in simavr in lockstep with the plant (:mod:`maglevkit.firmware.emulator`),
+and compares the true position with the SIL run of the same exported code (compiled on
+the host, :func:`maglevkit.export.load_c`, in :func:`maglevkit.sim.simulate`, with the
+set-point rounded to the float the wire carries). The two differ only by what the
+processor adds: its float arithmetic (none on the fixed path's controller), its integer
+D/A scaling, and its time (the D/A latches a command some microseconds after the A/D
+sampled, where SIL applies it at once).
 
 The run: the host says hello, configures onboard mode (the rig's control start, the run's
 samples, the set-point), starts, and reads the telemetry; the board stops itself after
@@ -24,7 +26,7 @@ import numpy as np
 
 from maglevkit.errors import MaglevError
 from maglevkit.export import load_c
-from maglevkit.firmware.build import build
+from maglevkit.firmware.build import PRECISION, build
 from maglevkit.firmware.emulator import F_CPU, Emulator, PlantBridge
 from maglevkit.plant import kernels
 from maglevkit.rt import protocol
@@ -129,6 +131,7 @@ def pil(
     workdir: str | Path | None = None,
     rig_label: str = "Rig.paper()",
     specs: Any = None,
+    precision: str = PRECISION,
 ) -> PilResult:
     """Run ``controller`` on the emulated ATmega328P against the plant, and against SIL.
 
@@ -146,6 +149,8 @@ def pil(
         The set-point, m, stepped at the control start.
     workdir : path-like, optional
         Where to build (default: a temporary folder, removed afterwards).
+    precision : {"fixed", "float"}
+        The export the firmware runs (default the AVR build's, fixed).
 
     Returns
     -------
@@ -158,7 +163,9 @@ def pil(
         )
     with tempfile.TemporaryDirectory(prefix="maglev-pil-") as tmp:
         root = Path(workdir) if workdir is not None else Path(tmp)
-        products = build(controller, rig, root, rig_label=rig_label, specs=specs)
+        products = build(
+            controller, rig, root, rig_label=rig_label, specs=specs, precision=precision
+        )
         ts = float(rig.sample_time)
         n = sample_index(duration, ts) + 1
         bridge = PlantBridge(rig)
@@ -212,7 +219,8 @@ def pil(
         stats = next((m.fields for m in msgs if m.name == "stats"), {})
         if not answers_as(hello, controller.name):
             raise MaglevError("the emulated board did not answer hello with this controller")
-        sil = simulate(rig, load_c(products.gen), Scenario(duration=duration, setpoint=setpoint))
+        wire = float(np.float32(setpoint))  # the set-point as configure carries it
+        sil = simulate(rig, load_c(products.gen), Scenario(duration=duration, setpoint=wire))
     z_pil = np.array([bridge.samples[j][1] for j in running[:n]])
     u_pil = np.full(n, np.nan)
     for m in msgs:
