@@ -340,7 +340,7 @@ def kind_measure(kind, adc_on, sp, z, i, noise, u):
 
 
 # -- actuator chain -----------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def actuate(ap, u):
     """Current command ``u`` A -> D/A -> amplifier output: V (voltage mode) or A (current)."""
     v = u * ap[AP.volts_per_amp]

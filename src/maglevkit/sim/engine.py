@@ -237,21 +237,25 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     stop[:] = n_t
     y = np.zeros(m)
     per_run_noise = noise.shape[0] == m
+    shared_p = P.shape[0] == 1
+    p0 = P[0]
     for j in range(n_t):
+        slot = j % (delay + 1)  # the command's slot in a run's delay line
+        due = (j + 1) % (delay + 1)  # the slot of the command applied now
         for k in range(m):
             row = k if per_run_noise else 0
             y[k] = kind_measure(SENSOR, ADC, sp, z[k], i[k], noise[row, j], u[k]) + spike[0, j]  # noqa: F821
         for k in range(m):
             if not alive[k]:
                 continue
-            p = P[0] if P.shape[0] == 1 else P[k]
+            p = p0 if shared_p else P[k]
             s = S[k]
             yk = y[k]
             r = ref[0 if ref.shape[0] == 1 else k, j]
             uk = control(p, s, yk, r) if j >= k_start else 0.0  # noqa: F821 (per kernel)
             u[k] = uk
-            buf[k, j % (delay + 1)] = uk
-            qk = actuate(ap, buf[k, (j + 1) % (delay + 1)])
+            buf[k, slot] = uk
+            qk = actuate(ap, buf[k, due])
             q[k] = qk
             if current_mode:
                 i[k] = qk
@@ -553,8 +557,10 @@ def simulate(
         m = rows.stop - rows.start
         sig = scenario.signals(ts, control_start, rows)
         if noise_std > 0:
-            draws = [np.random.default_rng(int(s)).standard_normal(n_t) for s in seeds[rows]]
-            noise = noise_std * np.stack(draws)
+            noise = np.empty((m, n_t))
+            for row, seed in zip(noise, seeds[rows].tolist(), strict=True):
+                np.random.default_rng(seed).standard_normal(out=row)
+            noise *= noise_std
         else:
             noise = np.zeros((1, n_t))
         out = np.zeros((len(CHANNELS), m, n_t))

@@ -133,7 +133,11 @@ def step_metrics(
     after = t >= start - tol
     if not after.any():
         raise MaglevError(f"start must leave at least one sample; got {start!r} s")
-    tw, zw, rw, iw = t[after], z[:, after], r[:, after], i[:, after]
+    # The window is a tail of the grid: copied as a slice, in the column-major layout a
+    # boolean mask's copy has (so the sums add in the same order), at half its cost.
+    first = int(np.argmax(after))
+    tw = t[first:]
+    zw, rw, iw = (np.asfortranarray(a[:, first:]) for a in (z, r, i))
     final = tw >= tw[-1] - final_window + tol
     z0 = zw[:, 0]
     zf = zw[:, final].mean(axis=1)
