@@ -1,4 +1,5 @@
-"""Start-up: ``maglev --help`` loads no numerical library; a compile is announced once."""
+"""Start-up: ``maglev --help`` loads no numerical library, not even NumPy; a compile is
+announced once."""
 
 import subprocess
 import sys
@@ -13,7 +14,7 @@ def test_help_imports_no_numerical_library():
     code = (
         "import sys; from maglevkit.cli import build_parser; build_parser().format_help();"
         "print(sorted({m.split('.')[0] for m in sys.modules} & "
-        "{'numba', 'scipy', 'control', 'matplotlib'}))"
+        "{'numpy', 'numba', 'scipy', 'control', 'matplotlib'}))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr

@@ -12,9 +12,8 @@ that controller only, and with ``--out FILE.toml`` saves it as a controller file
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
-
-import numpy as np
 
 from maglevkit.commands.options import add_rig_option, add_spec_option, rig_from_args, specs
 from maglevkit.errors import MaglevError
@@ -54,7 +53,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _pole(z: complex, s: complex) -> str:
-    s_text = "-inf (z = 0)" if not np.isfinite(s.real) else f"{s.real:+.4g}{s.imag:+.4g}j"
+    s_text = "-inf (z = 0)" if not math.isfinite(s.real) else f"{s.real:+.4g}{s.imag:+.4g}j"
     return f"    z = {z.real:+.6f}{z.imag:+.6f}j   s = {s_text} rad/s"
 
 

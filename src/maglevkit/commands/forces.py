@@ -15,7 +15,6 @@ from maglevkit.atomic import staged_dir
 from maglevkit.commands.options import output_path
 from maglevkit.errors import MaglevError
 from maglevkit.progress import Progress
-from maglevkit.validate import in_range
 
 #: Largest coil current accepted, A (far beyond what the AWG 24 winding carries).
 MAX_CURRENT = 10.0
@@ -42,6 +41,9 @@ def add_parser(subparsers) -> None:
 
 
 def _current(text: str) -> float:
+    # lazy: CLI start-up time (NumPy)
+    from maglevkit.validate import in_range
+
     try:
         value = float(text)
     except ValueError:

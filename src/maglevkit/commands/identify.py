@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 
 from maglevkit.commands.options import output_path
-from maglevkit.validate import parse_number
 
 
 def add_parser(subparsers) -> None:
@@ -42,6 +41,9 @@ def add_parser(subparsers) -> None:
 
 
 def _seconds(option: str, text: str | None) -> float | None:
+    # lazy: CLI start-up time (NumPy)
+    from maglevkit.validate import parse_number
+
     return None if text is None else parse_number(option, text)
 
 
@@ -50,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     # lazy: CLI start-up time
     from maglevkit.experiments.paper import load_rig
     from maglevkit.ident import fit_log, load_log
+    from maglevkit.validate import parse_number
 
     out = output_path("--out", args.out, "file")
     rig = load_rig(args.rig)

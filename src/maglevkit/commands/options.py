@@ -26,7 +26,6 @@ from typing import Any
 
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.validate import in_range, parse_number, positive
 
 #: The controllers a user can name (the keys of ``control.design.default_controllers``).
 CONTROLLER_HELP = (
@@ -175,6 +174,7 @@ def rig_from_args(args: argparse.Namespace):
     """
     # lazy: CLI start-up time
     from maglevkit.experiments.paper import load_rig
+    from maglevkit.validate import parse_number
 
     rig = load_rig(args.rig)
     if getattr(args, "z0", None) is None:
@@ -341,6 +341,7 @@ def run_options(args: argparse.Namespace) -> RunOptions:
     """
     # lazy: CLI start-up time
     from maglevkit.experiments.paper import CHOICES
+    from maglevkit.validate import in_range, parse_number, positive
 
     loaded = None
     if args.controller_file is not None:

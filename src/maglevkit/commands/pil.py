@@ -14,7 +14,6 @@ import json
 
 from maglevkit.commands.options import add_board_options, board_design
 from maglevkit.errors import MaglevError
-from maglevkit.validate import parse_number, positive
 
 
 def add_parser(subparsers) -> None:
@@ -45,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
     """Check the options, run PIL, print the result."""
     # lazy: CLI start-up time
     from maglevkit.firmware.pil import pil
+    from maglevkit.validate import parse_number, positive
 
     duration = positive("--duration", parse_number("--duration", args.duration))
     rig, path, design_specs, ctrl = board_design(args)

@@ -28,7 +28,6 @@ from typing import Any
 from maglevkit import exits, memory, signals
 from maglevkit.commands.options import add_run_options, output_path, run_options
 from maglevkit.errors import MaglevError
-from maglevkit.validate import finite, parse_number, positive
 
 _HELP_DRIVER = (
     "sim (the simulated rig, in real time; default); serial:PORT, a board running the "
@@ -104,6 +103,9 @@ def add_parser(subparsers) -> None:
 
 def parse_window(text: str | None) -> tuple[float, float] | None:
     """``"LO:HI"`` in mm -> ``(lo, hi)`` in m (None stays None)."""
+    # lazy: CLI start-up time (NumPy)
+    from maglevkit.validate import finite, parse_number
+
     if text is None:
         return None
     lo, sep, hi = text.partition(":")
@@ -140,6 +142,7 @@ def safety_options(args: argparse.Namespace):
     """The :class:`~maglevkit.rt.safety.SafetyOptions` of the command line."""
     # lazy: CLI start-up time
     from maglevkit.rt.safety import SafetyOptions
+    from maglevkit.validate import parse_number, positive
 
     def number(option: str) -> float:
         return positive(option, parse_number(option, getattr(args, option[2:].replace("-", "_"))))

@@ -16,7 +16,6 @@ from maglevkit import memory
 from maglevkit.atomic import staged_dir
 from maglevkit.commands.options import add_run_options, output_path, run_options
 from maglevkit.errors import MaglevError
-from maglevkit.validate import in_range, integer
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _AT = re.compile(rf"^\s*({_NUMBER})\s*@\s*({_NUMBER})\s*$")
@@ -60,6 +59,9 @@ def parse_at(option: str, text: str, duration: float) -> tuple[float, float]:
     MaglevError
         When the text is malformed or the time is outside the run.
     """
+    # lazy: CLI start-up time (NumPy)
+    from maglevkit.validate import in_range
+
     form, scale = EVENT_FORMS[option]
     m = _AT.match(text)
     if not m:
@@ -97,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
     from maglevkit.experiments.paper import single_run, step_info_settling, step_time
     from maglevkit.sim.engine import sample_bytes
     from maglevkit.sim.scenario import sample_index
+    from maglevkit.validate import integer
 
     opts = run_options(args)
     rig, setpoint, duration = opts.plant_or_rig, opts.setpoint_mm, opts.duration

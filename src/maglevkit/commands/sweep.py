@@ -27,7 +27,6 @@ from maglevkit.commands.options import (
 )
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.validate import in_range, parse_number, positive
 
 
 def add_parser(subparsers) -> None:
@@ -98,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
     from maglevkit.experiments.paper import CHOICES
     from maglevkit.experiments.runner import runner
     from maglevkit.report.compare import write_heatmap
+    from maglevkit.validate import in_range, parse_number, positive
 
     if args.controller not in CHOICES:
         raise MaglevError(

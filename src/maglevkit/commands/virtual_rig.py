@@ -13,7 +13,6 @@ import sys
 import tempfile
 
 from maglevkit.commands.options import add_board_options, board_design
-from maglevkit.validate import parse_number, positive
 
 
 def add_parser(subparsers) -> None:
@@ -36,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
     """Build, serve, print the port."""
     # lazy: CLI start-up time
     from maglevkit.firmware.virtual import VirtualRig
+    from maglevkit.validate import parse_number, positive
 
     rig, path, design_specs, ctrl = board_design(args)
     seconds = (
