@@ -10,8 +10,10 @@ for this configuration written in ``jax.numpy`` with the same operations in the 
 order: ``jit(pmap(vmap(lax.scan)))``, the runs split over the two cores as two XLA host
 devices. It is fed the engine's packed vectors and noise; the divisors stay arrays
 (arguments, not constants) and XLA is capped at AVX (``--xla_cpu_max_isa=AVX``: no FMA),
-so that it does the engine's arithmetic. The script prints both median wall times, the
-run-samples per second and the ratio, and checks the peer's z against the engine's.
+so that it does the engine's arithmetic. The script prints both median wall and CPU
+times, the run-samples per second and the ratios, checks the peer's z against the
+engine's, and counts the packed divisions in the engine's compiled loop (its loop over
+runs is vectorized when they are there).
 
 Stated tolerance: :data:`TOLERANCE` on every sample of every run. A run that never lifts
 off agrees bit for bit; from lift-off on, XLA's code differs in the last bits of the tiny
@@ -35,7 +37,7 @@ import numpy as np  # noqa: E402
 from maglevkit.control.design import default_controllers  # noqa: E402
 from maglevkit.plant import kernels  # noqa: E402
 from maglevkit.plant.rig import Rig  # noqa: E402
-from maglevkit.sim import Save, Scenario, simulate  # noqa: E402
+from maglevkit.sim import Save, Scenario, engine, simulate  # noqa: E402
 
 DURATION = 10.0
 EVERY = 10
@@ -120,14 +122,28 @@ def jax_peer(rig: Rig, pd, n_t: int, k_start: int, substeps: int = 4):
     return run, jax.local_device_count()
 
 
-def median_wall(fn, repeats: int) -> float:
-    """Median wall time of ``fn()``, s."""
-    times = []
+def packed_divisions(rig: Rig, pd) -> tuple[int, int]:
+    """Packed (``vdivpd``) and scalar (``vdivsd``) divisions in the engine's compiled loop for
+    this rig and controller: recompiled here, as Numba shows no code loaded from its cache."""
+    from numba import njit
+
+    loop = engine.compiled_loop(type(pd).kernel, rig.plant_params(), rig.sensor_params())
+    fresh = njit(nogil=True, error_model="numpy")(loop.py_func)
+    fresh.compile(loop.signatures[0])
+    lines = fresh.inspect_asm(loop.signatures[0]).splitlines()
+    return (sum("vdivpd" in line and "ymm" in line for line in lines),
+            sum("vdivsd" in line for line in lines))
+
+
+def median_times(fn, repeats: int) -> tuple[float, float]:
+    """Median wall time and median CPU time of the process (all threads) of ``fn()``, s."""
+    walls, cpus = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -141,13 +157,16 @@ def main() -> None:
     many = Scenario(duration=DURATION, setpoint=np.linspace(0.6e-3, 2.6e-3, n), seed=np.arange(n))
     keep = Save(channels=("z", "u"), every=EVERY)
     full = simulate(rig, pd, many, save=Save(channels=("z",)), memory_budget=BUDGET_MB)
-    engine = median_wall(lambda: simulate(rig, pd, many, save=keep, memory_budget=BUDGET_MB),
-                         args.repeats)
+    engine, engine_cpu = median_times(
+        lambda: simulate(rig, pd, many, save=keep, memory_budget=BUDGET_MB), args.repeats)
+    packed, scalar = packed_divisions(rig, pd)
+    print(f"the engine's compiled loop: {packed} packed divisions on 4 runs (vdivpd ymm), "
+          f"{scalar} scalar (vdivsd)")
     n_t = full.z.shape[1]
     samples = n * (n_t - 1)
     print(f"load average: {os.getloadavg()[0]:.1f} (2 cores)")
     print(f"engine: {n} runs x {DURATION:g} s in {engine:.2f} s (median of {args.repeats}), "
-          f"{samples / engine / 1e6:.1f} M run-samples/s")
+          f"{samples / engine / 1e6:.1f} M run-samples/s; CPU {engine_cpu:.2f} s")
     try:
         run, devices = jax_peer(rig, pd, n_t, int(round(rig.control_start / rig.sample_time)))
     except ImportError:
@@ -160,11 +179,12 @@ def main() -> None:
     t0 = time.perf_counter()
     z_peer = run(setpoints, noise).reshape(n, n_t)
     compile_s = time.perf_counter() - t0
-    peer = median_wall(lambda: run(setpoints, noise), args.repeats)
+    peer, peer_cpu = median_times(lambda: run(setpoints, noise), args.repeats)
     print(f"JAX jit(pmap(vmap(lax.scan))) on {devices} host devices: {peer:.2f} s "
           f"(median of {args.repeats}; first call with compilation {compile_s:.1f} s), "
-          f"{samples / peer / 1e6:.1f} M run-samples/s")
-    print(f"engine / JAX = {engine / peer:.2f} (target: <= 0.5, the engine 2x ahead)")
+          f"{samples / peer / 1e6:.1f} M run-samples/s; CPU {peer_cpu:.2f} s")
+    print(f"engine / JAX = {engine / peer:.2f} wall, {engine_cpu / peer_cpu:.2f} CPU "
+          f"(target: <= 0.5, the engine 2x ahead)")
     same = np.all(z_peer == full.z, axis=1)
     worst = float(np.max(np.abs(z_peer - full.z)))
     verdict = "within" if worst <= TOLERANCE else "OUTSIDE"

@@ -388,8 +388,8 @@ def _classify(
     # Back on the support in the final window, after the first lift-off: resting there
     # before lift-off (a run shorter than the window) is not a fall.
     lift_off = k_start + airborne.argmax(axis=1)
-    after = np.arange(n_t)[None, :] > lift_off[:, None]
-    grounded = ((z <= z_lo) & after)[:, last].any(axis=1)
+    after = np.arange(n_t)[last][None, :] > lift_off[:, None]
+    grounded = ((z[:, last] <= z_lo) & after).any(axis=1)
     q_lo, q_hi, *u_limits = limits
     pinned = _pinned(q[:, last], q_lo) | _pinned(q[:, last], q_hi)
     for limit in u_limits:

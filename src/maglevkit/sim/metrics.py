@@ -133,11 +133,11 @@ def step_metrics(
     after = t >= start - tol
     if not after.any():
         raise MaglevError(f"start must leave at least one sample; got {start!r} s")
-    # The window is a tail of the grid: copied as a slice, in the column-major layout a
-    # boolean mask's copy has (so the sums add in the same order), at half its cost.
+    # The window is a tail of the grid: views. The sums over it are taken in column-major
+    # layout (numpy then adds each row's samples in order), the layout of the boolean
+    # masks' copies these views replace.
     first = int(np.argmax(after))
-    tw = t[first:]
-    zw, rw, iw = (np.asfortranarray(a[:, first:]) for a in (z, r, i))
+    tw, zw, rw, iw = t[first:], z[:, first:], r[:, first:], i[:, first:]
     final = tw >= tw[-1] - final_window + tol
     z0 = zw[:, 0]
     zf = zw[:, final].mean(axis=1)
@@ -159,7 +159,7 @@ def step_metrics(
         settling_time=settling,
         overshoot=overshoot,
         steady_state_error=rf - zf,
-        iae=np.abs(rw - zw).sum(axis=1) * ts,
+        iae=np.abs(np.subtract(rw, zw, order="F")).sum(axis=1) * ts,
         peak_current=np.abs(iw).max(axis=1),
         final_value=zf,
     )
