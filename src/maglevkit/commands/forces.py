@@ -56,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
     # lazy: CLI start-up time
     from maglevkit.experiments.paper import section2_data
     from maglevkit.plant import Rig
+    from maglevkit.report.figures import rendering_in_parallel
     from maglevkit.report.section2_plots import write_section2
 
     current = _current(args.current)
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(2)
     data = section2_data(Rig.paper(), current)
     progress.step("computed Figs. 2a, 2b, 3, 4, 5")
-    with staged_dir(out) as stage:  # the figures appear at once
+    with staged_dir(out) as stage, rendering_in_parallel():  # the figures appear at once
         written = write_section2(data, stage)
     progress.step("wrote the figures")
     for _title, png, csv in written:
