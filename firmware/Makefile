@@ -12,8 +12,10 @@
 
 CONTROLLER ?= pd
 RIG ?= rigs/paper-board.toml
-# fixed: int32 arithmetic, 200 us a tick on the ATmega328P; float: avr-libc soft float
-PRECISION ?= fixed
+# fixed: int32 arithmetic, 200 us a tick on the ATmega328P (the paper's five laws, the
+# default for them); float: avr-libc soft float (the default for the other laws)
+PAPER_LAWS := pd mpd tdc tdc-obs-rate tdc-fd
+PRECISION ?= $(if $(filter $(CONTROLLER),$(PAPER_LAWS)),fixed,float)
 BUILD ?= build/$(CONTROLLER)
 GEN ?= $(BUILD)/gen
 MAGLEV ?= maglev

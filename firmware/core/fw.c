@@ -66,7 +66,7 @@ uint16_t fw_dac_code_q(int32_t amps_q)
 {
     /* 2^16 times amps * gain + offset (a byte shift), its floor, clamped to the codes */
     uint32_t acc = MF_DAC_BIAS;
-    MC_MAC_ADD(acc, (uint32_t)amps_q << MF_DAC_UPSHIFT, MF_DAC_K); /* fits: headroom 2 */
+    MC_MAC_ADD(acc, (uint32_t)amps_q << MF_DAC_UPSHIFT, MF_DAC_K); /* a limited command */
     if ((int32_t)acc < 0) {
         return 0u;
     }

@@ -120,7 +120,7 @@ float fw_position(uint16_t adc_code);
 int32_t fw_position_q(uint16_t adc_code);
 
 /* The D/A code of a command in counts of 2^-MC_FRAC_U A, in integers: fw_dac_code's
- * floor(amps * gain + offset) within 2^-13 of a code. */
+ * floor(amps * gain + offset) within 2^-15 of a code, for a command within MC_U_MIN..MAX. */
 uint16_t fw_dac_code_q(int32_t amps_q);
 
 /* A command in counts of 2^-MC_FRAC_U A as a float, A (exact for |counts| < 2^24). */

@@ -32,9 +32,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--setpoint", default="1.5", metavar="MM", help="set-point, mm (default 1.5)")
     p.add_argument(
         "--precision",
-        default="fixed",
         choices=("fixed", "float"),
-        help="the export the firmware runs (default fixed, as the AVR build)",
+        help="the export the firmware runs (default as the AVR build: fixed for pd, mpd, "
+        "tdc, tdc-obs-rate and tdc-fd, float for the others)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         c, us = out["cycles_per_update"], out["us_per_update_at_16MHz"]
         print(
-            f"PIL {args.controller} ({args.precision}) on the emulated ATmega328P (simavr, "
+            f"PIL {args.controller} ({out['precision']}) on the emulated ATmega328P (simavr, "
             f"16 MHz), {duration:g} s"
         )
         print(

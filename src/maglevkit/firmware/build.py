@@ -19,6 +19,7 @@ from typing import Any
 
 from maglevkit.errors import MaglevError
 from maglevkit.export import export_c
+from maglevkit.export.affine import AFFINE_LAWS
 from maglevkit.export.c import HEADER, SOURCE
 from maglevkit.firmware.fixed_header import fixed_rig_header
 from maglevkit.firmware.header import rig_header
@@ -26,9 +27,13 @@ from maglevkit.firmware.header import rig_header
 #: The rig header's file name, and a fixed-point export's rig header.
 RIG_HEADER, FIXED_HEADER = "maglev_rig.h", "maglev_fixed.h"
 
-#: The export the firmware is built with by default: fixed point, which meets 200 us a
-#: tick on the ATmega328P (docs/firmware.md); ``precision="float"`` remains.
-PRECISION = "fixed"
+
+
+def default_precision(controller: Any) -> str:
+    """The export the firmware is built with by default: fixed point for a law that has
+    one (:data:`maglevkit.export.affine.AFFINE_LAWS`: within 200 us a tick on the
+    ATmega328P, docs/firmware.md), float for the others."""
+    return "fixed" if controller.name in AFFINE_LAWS else "float"
 
 #: What each make target needs on the PATH, for a clear message when it is missing.
 TOOLS = {
@@ -76,10 +81,12 @@ def generate(
     out: Path,
     rig_label: str,
     specs: Any = None,
-    precision: str = PRECISION,
+    precision: str | None = None,
 ) -> Path:
-    """Write the export of ``controller`` in ``precision`` and the rig header into ``out``
-    (and ``maglev_fixed.h`` for a fixed-point export)."""
+    """Write the export of ``controller`` in ``precision`` (default
+    :func:`default_precision`) and the rig header into ``out`` (and ``maglev_fixed.h``
+    for a fixed-point export)."""
+    precision = precision or default_precision(controller)
     header = rig_header(rig, rig_label)
     exported = export_c(controller, precision=precision, rig_label=rig_label, specs=specs, rig=rig)
     exported.write(out)
@@ -140,7 +147,7 @@ def build(
     rig_label: str = "Rig.paper()",
     specs: Any = None,
     make_vars: dict[str, str] | None = None,
-    precision: str = PRECISION,
+    precision: str | None = None,
 ) -> Build:
     """Generate the controller (in ``precision``) and rig header, then ``make``
     ``targets`` into ``root``.
@@ -163,7 +170,7 @@ def build(
     if not all((out.gen / f).is_file() for f in (HEADER, SOURCE, RIG_HEADER)):
         generate(controller, rig, out.gen, rig_label, specs, precision)
     args = [f"BUILD={out.root}", f"GEN={out.gen}", f"CONTROLLER={controller.name}"]
-    args.append(f"PRECISION={precision}")
+    args.append(f"PRECISION={precision or default_precision(controller)}")
     args += [f"{k}={v}" for k, v in (make_vars or {}).items()]
     done = subprocess.run(
         ["make", "--no-print-directory", "-C", str(firmware_dir()), *targets, *args],

@@ -24,21 +24,25 @@ from maglevkit.rt import safety
 
 
 def dac_integers(plan: FixedLaw, gain: float, offset: float) -> tuple[int, int, int]:
-    """``(k, bias, upshift)``: the D/A code of ``a`` counts is the high half of
-    ``MC_MAC_ADD(bias, a << upshift, k)``, floor(a 2^-f_u gain + offset) within ``2^-15``
-    of a code. ``upshift`` is 0 or 1: the command's format keeps a factor 2 of headroom.
+    """``(k, bias, upshift)``: the D/A code of ``a`` counts (a limited command) is the high
+    half of ``MC_MAC_ADD(bias, a << upshift, k)``, floor(a 2^-f_u gain + offset) within
+    ``2^-15`` of a code; ``upshift`` is the least that fits ``k`` in 32 bits, and the
+    limited command shifted by it stays within the word.
 
     Raises
     ------
     MaglevError
-        When the D/A has so many codes per count that 2^16 of them overflow the word.
+        When no shift does (a D/A with too many codes per ampere of the command's range).
     """
     per_count = gain * 2.0 ** -plan.fracs["u"]
-    for upshift in (0, 1):
+    largest = max(abs(q) for q in plan.u_limits_q())
+    upshift = 0
+    while (largest << upshift) < 2**31:
         k = round(per_count * 2.0 ** (48 - upshift))
         if k < 2**32:
             bias = math.floor(offset * 2.0**16 - k / 2.0 + MULHI_ERROR + 0.5)
             return k, bias, upshift
+        upshift += 1
     raise MaglevError(f"the D/A's {gain:g} codes per A are too many for the fixed-point path")
 
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from maglevkit.errors import MaglevError
 from maglevkit.export import load_c
-from maglevkit.firmware.build import PRECISION, build
+from maglevkit.firmware.build import build, default_precision
 from maglevkit.firmware.emulator import F_CPU, Emulator, PlantBridge
 from maglevkit.plant import kernels
 from maglevkit.rt import protocol
@@ -46,6 +46,8 @@ class PilResult:
     Attributes
     ----------
     controller : str
+    precision : str
+        The export the board ran: ``"fixed"`` or ``"float"``.
     max_abs_dz_m : float
         The largest |z_PIL - z_SIL| of the true position over the run's samples, m.
     bound_m : float
@@ -65,6 +67,7 @@ class PilResult:
     """
 
     controller: str
+    precision: str
     max_abs_dz_m: float
     bound_m: float
     cycles: np.ndarray
@@ -81,6 +84,7 @@ class PilResult:
         c = self.cycles
         return {
             "controller": self.controller,
+            "precision": self.precision,
             "max_abs_dz_m": self.max_abs_dz_m,
             "bound_m": self.bound_m,
             "cycles_per_update": {
@@ -131,7 +135,7 @@ def pil(
     workdir: str | Path | None = None,
     rig_label: str = "Rig.paper()",
     specs: Any = None,
-    precision: str = PRECISION,
+    precision: str | None = None,
 ) -> PilResult:
     """Run ``controller`` on the emulated ATmega328P against the plant, and against SIL.
 
@@ -149,8 +153,9 @@ def pil(
         The set-point, m, stepped at the control start.
     workdir : path-like, optional
         Where to build (default: a temporary folder, removed afterwards).
-    precision : {"fixed", "float"}
-        The export the firmware runs (default the AVR build's, fixed).
+    precision : {"fixed", "float"}, optional
+        The export the firmware runs (default the AVR build's:
+        :func:`maglevkit.firmware.build.default_precision`).
 
     Returns
     -------
@@ -161,6 +166,7 @@ def pil(
             f"--duration must exceed the rig's control start {rig.control_start:g} s; "
             f"got {duration:g} s"
         )
+    precision = precision or default_precision(controller)
     with tempfile.TemporaryDirectory(prefix="maglev-pil-") as tmp:
         root = Path(workdir) if workdir is not None else Path(tmp)
         products = build(
@@ -230,6 +236,7 @@ def pil(
     tick_cycles = np.array(cycles[: n + 1], dtype=np.int64)
     return PilResult(
         controller=controller.name,
+        precision=precision,
         max_abs_dz_m=float(np.max(np.abs(z_pil - z_sil))),
         bound_m=code_bound(rig, setpoint),
         cycles=tick_cycles,

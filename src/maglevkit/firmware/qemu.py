@@ -7,8 +7,8 @@ gets the D/A code back, and it speaks the protocol on USART2 as with a real boar
 host (:func:`qemu_run`) is the period grid: it samples the plant, sends the code, applies
 the answer at the next period's start (one sample of delay, as the board's timer does) and
 integrates the plant over one period. The result is checked against the SIL run of the
-same float export, as PIL is; what it shows is function (the core, the protocol, the
-FPU's arithmetic), never timing.
+same export (fixed point for the paper's laws, as the AVR build), as PIL is; what it shows
+is function (the core, the protocol, the arithmetic), never timing.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 
 from maglevkit.errors import MaglevError
 from maglevkit.export import load_c
-from maglevkit.firmware.build import build
+from maglevkit.firmware.build import build, default_precision
 from maglevkit.firmware.emulator import PERIOD_CYCLES, PlantBridge
 from maglevkit.firmware.pil import PilResult, answers_as, code_bound
 from maglevkit.rt import protocol
@@ -220,6 +220,7 @@ def qemu_run(
     z_pil = np.array([s[1] for s in bridge.samples[:n]])
     return PilResult(
         controller=controller.name,
+        precision=default_precision(controller),
         max_abs_dz_m=float(np.max(np.abs(z_pil - sil.z[0, :n]))),
         bound_m=code_bound(rig, setpoint),
         cycles=np.array([stats.get("cycles_max", 0)]),
