@@ -10,8 +10,8 @@ from maglevkit.control.design import default_controllers
 from maglevkit.errors import MaglevError
 from maglevkit.experiments.paper import controllers
 from maglevkit.ident import Log, fit_log
-from maglevkit.ident.greybox import segments
-from maglevkit.plant import Rig
+from maglevkit.ident.greybox import at_rails, segments
+from maglevkit.plant import Rig, kernels
 from maglevkit.sim import Scenario, simulate
 from maglevkit.sim.replay import replay
 
@@ -73,8 +73,8 @@ MAGNETO = Path(__file__).resolve().parents[2] / "examples" / "rigs" / "magnetosh
 def test_a_power_law_rig_is_recovered_within_its_errors():
     """The MagnetoShield example (F = Km i / y^4, the coil's back-EMF, a voltage stage, the
     Hall curve with its feedthrough, 1 mV noise, 10-bit A/D); its PD steps 3.3-3.8 mm about
-    its 3.5 mm operating point, the magnet kept inside the calibrated 1.5-5 mm (lower, the
-    Hall output rails at 0 V with the coil on, which the replay does not model). Fitting Km
+    its 3.5 mm operating point, the magnet kept inside the calibrated 1.5-5 mm (a log that
+    goes lower: the rail test below). Fitting Km
     and the coil inductance from a start 6 % and 7 % off, on three seeds: each value within
     K standard errors of the truth, each error small (< 0.5 % of Km, < 10 % of L)."""
     rig = Rig.from_toml(MAGNETO)
@@ -113,3 +113,56 @@ def test_keys_the_log_cannot_inform_are_refused():
         fit_log(log, rig, ["force.C"], start=0.0, stop=0.4)
     with pytest.raises(MaglevError, match="--segment must span at least 5 samples"):
         fit_log(log, rig, ["force.C"], segment=2e-3)
+
+
+def _magnetoshield_logs(rig, steps, seeds=(0, 1, 2)):
+    sc = Scenario(duration=3.5, setpoint=rig.design_z0, steps=steps, seed=np.asarray(seeds))
+    traj = simulate(rig, default_controllers(rig)["pd"], sc)
+    assert np.all(traj.outcome == "levitating")
+    return traj
+
+
+def test_readings_at_the_adc_rail_are_left_out_and_the_fit_recovers():
+    """A MagnetoShield whose Hall output swings to 0 V (the A/D's rail, below its real low
+    saturation): the PD's step to 3.0 mm drops the magnet on the ground, below the
+    calibrated 1.5-5 mm, and with the lift-off current the output clips at code 0, where
+    the replay (no A/D) would predict the unclipped reading. Without noise, a reading is
+    marked as at the rail exactly where the sensor model at the true state gives code 0
+    (below half a code); with the rig's noise, Km and L, fitted from 6 % and 7 % off, lie
+    within K errors."""
+    rig = Rig.from_toml(MAGNETO).with_(**{"sensor.output_min": 0.0})
+    steps = ((1.5, 3.0e-3), (2.2, 4.0e-3), (2.9, 3.3e-3))
+    quiet = rig.with_(**{"sensor.noise_std": 0.0})
+    traj = _magnetoshield_logs(quiet, steps, (0,))
+    sp = quiet.sensor_params()
+    v = np.array([kernels.sensor_voltage(sp, z, i) for z, i in zip(traj.z[0], traj.i[0],
+                                                                      strict=True)])
+    zero = v < rig.adc.step / 2
+    assert zero.sum() > 20
+    np.testing.assert_array_equal(at_rails(quiet, traj.y[0], traj.u[0]), zero)
+    keys = ["force.k", "coil.inductance"]
+    truth = np.array([rig.force.k, rig.coil.inductance])
+    start = rig.with_(**{"force.k": 1.06 * truth[0], "coil.inductance": 0.93 * truth[1]})
+    traj = _magnetoshield_logs(rig, steps)
+    assert np.min(traj.z[:, traj.time >= 1.0]) < rig.sensor.calibration.z_min
+    for k in range(3):
+        fit = fit_log(Log(traj.time, traj.y[k], traj.u[k]), start, keys, start=1.0)
+        assert np.all(np.abs(fit.value - truth) <= K * fit.stderr), (fit.value, fit.stderr)
+        assert np.all(fit.stderr < [0.005 * truth[0], 0.1 * truth[1]])
+
+
+@pytest.mark.slow
+def test_the_power_laws_k_p_and_l_are_recovered_together():
+    """Km, the exponent p and L at once (corr(k, p) near -1), from 6 %, 0.1 and 7 % off:
+    the staged start (each alone, then together) reaches the truth within K errors, where
+    a joint start ran to L = 0.1 H with k and p 5 errors off."""
+    rig = Rig.from_toml(MAGNETO)
+    keys = ["force.k", "force.p", "coil.inductance"]
+    truth = np.array([rig.force.k, rig.force.p, rig.coil.inductance])
+    start = rig.with_(**{"force.k": 1.06 * truth[0], "force.p": truth[1] - 0.1,
+                         "coil.inductance": 0.93 * truth[2]})
+    traj = _magnetoshield_logs(rig, ((1.5, 3.3e-3), (2.2, 3.8e-3), (2.9, 3.4e-3)), (0, 1))
+    for k in range(2):
+        fit = fit_log(Log(traj.time, traj.y[k], traj.u[k]), start, keys, start=1.0)
+        assert np.all(np.abs(fit.value - truth) <= K * fit.stderr), (fit.value, fit.stderr)
+        assert np.all(fit.stderr < [0.05 * truth[0], 0.01 * truth[1], 0.1 * truth[2]])

@@ -25,7 +25,7 @@ noise, which they are at the true parameters because the commands are known exac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -33,6 +33,7 @@ from scipy.optimize import least_squares
 
 from maglevkit.errors import MaglevError
 from maglevkit.ident.logs import Log, on_grid
+from maglevkit.plant import kernels
 from maglevkit.plant.params import active_leaves, leaves
 from maglevkit.sim.replay import replay
 from maglevkit.validate import integer, positive
@@ -45,6 +46,11 @@ NOT_FITTED_GROUPS = ("sensor.calibration.", "adc.", "dac.", "stops.")
 #: Readings within this distance of the reading at a stop are left out, m: the replay of a
 #: magnet resting on a stop does not depend on its state.
 STOP_MARGIN = 0.1e-3
+
+#: How far outside the sensor's calibrated span a reading is still taken for a position,
+#: in spans: farther out the calibration is an extrapolation (the MagnetoShield's cubic of
+#: its power-law Hall curve reads -0.4 mm for a magnet 0.19 mm off the ground).
+CALIBRATION_SLACK = 0.25
 
 #: Steps of the segments' initial states in the solver's variables: m, m/s, A.
 _STATE_SCALE = np.array([1e-3, 1e-2, 1e-2])
@@ -166,18 +172,65 @@ def check_keys(rig: Any, keys: tuple[str, ...]) -> np.ndarray:
     return np.array(starts)
 
 
+def at_rails(rig: Any, reading: np.ndarray, command: np.ndarray) -> np.ndarray:
+    """Which readings (T,) m came from an A/D code at a rail, (T,) bool: the first or last
+    code, whose reading is clipped and so no longer follows the magnet (the replay, which
+    has no A/D, would predict the unclipped one).
+
+    A rail's reading is the rig's calibration of the rail code's voltage with the command
+    before it (``command[k - 1]``, A: the feedthrough compensation's, 0 at the first
+    sample); a reading counts as at the rail when it is nearer to that than to the next
+    code's, or beyond it. None for an A/D that does not clip (``adc.quantize = false``).
+    """
+    sp = rig.sensor_params()
+    if not rig.adc.quantize:
+        return np.zeros(reading.shape, dtype=bool)
+    lo, hi = float(sp[kernels.SP.adc_lo]), float(sp[kernels.SP.adc_hi])
+    step = (hi - lo) / float(sp[kernels.SP.adc_levels])
+    top = hi - step
+    u = np.concatenate([[0.0], np.asarray(command, dtype=float)[:-1]])
+    out = np.zeros(reading.shape, dtype=bool)
+    for rail, inner in ((lo, lo + step), (top, top - step)):
+        y_rail = np.array([kernels.calibrate(sp, rail, x) for x in u])
+        y_inner = np.array([kernels.calibrate(sp, inner, x) for x in u])
+        mid = (y_rail + y_inner) / 2.0
+        with np.errstate(invalid="ignore"):
+            out |= np.where(y_rail < y_inner, reading <= mid, reading >= mid)
+    return out
+
+
 def segments(rig: Any, reading: np.ndarray, present: np.ndarray, length: int,
-             first: int, last: int) -> np.ndarray:
+             first: int, last: int, command: np.ndarray | None = None) -> np.ndarray:
     """First samples of consecutive segments of ``length`` usable samples in [first, last).
 
-    A sample is usable when the log holds it and its reading is farther than
-    :data:`STOP_MARGIN` from the readings of the magnet at the stops (the rig's noise-free
-    sensor chain at ``stops.z_min`` and ``stops.z_max``, no current).
+    A sample is usable when the log holds it and its reading lies between the readings of
+    the magnet :data:`STOP_MARGIN` inside the stops (the rig's noise-free sensor chain at
+    ``stops.z_min + STOP_MARGIN`` and ``stops.z_max - STOP_MARGIN``), and within
+    :data:`CALIBRATION_SLACK` of the sensor's calibrated span. Given the logged
+    ``command`` (T,) A, those readings are taken at each sample's coil current, between
+    the two commands before it (the feedthrough and its compensation move a resting
+    magnet's reading with the current), and a reading at an A/D rail (:func:`at_rails`)
+    is not usable either; without it, at no current.
     """
-    lo = float(rig.measure(rig.stops.z_min)) + STOP_MARGIN
-    hi = float(rig.measure(rig.stops.z_max)) - STOP_MARGIN
+    if command is None:
+        currents = np.zeros((1, reading.size))
+        prev = currents[0]
+    else:
+        u = np.asarray(command, dtype=float)
+        prev = np.concatenate([[0.0], u[:-1]])
+        currents = np.stack([prev, np.concatenate([[0.0, 0.0], u[:-2]])])
+    near = (rig.stops.z_min + STOP_MARGIN, rig.stops.z_max - STOP_MARGIN)
+    lo_at, hi_at = (np.stack([np.asarray(rig.measure(z, i, 0.0, prev), dtype=float)
+                              * np.ones(reading.size) for i in currents]) for z in near)
+    lo, hi = np.max(lo_at, axis=0), np.min(hi_at, axis=0)
+    cal = rig.sensor.calibration
+    if rig.sensor.kind != "ideal":
+        slack = CALIBRATION_SLACK * (cal.z_max - cal.z_min)
+        lo, hi = np.maximum(lo, cal.z_min - slack), np.minimum(hi, cal.z_max + slack)
     with np.errstate(invalid="ignore"):
-        ok = present & (reading > min(lo, hi)) & (reading < max(lo, hi))
+        ok = present & (reading > np.minimum(lo, hi)) & (reading < np.maximum(lo, hi))
+    if command is not None:
+        ok &= ~at_rails(rig, reading, command)
     starts = []
     k = first
     while k + length <= last:
@@ -191,14 +244,17 @@ def segments(rig: Any, reading: np.ndarray, present: np.ndarray, length: int,
 
 
 def _initial_states(reading: np.ndarray, command: np.ndarray, starts: np.ndarray,
-                    ts: float, delay: int) -> np.ndarray:
+                    ts: float, delay: int, stops: tuple[float, float]) -> np.ndarray:
     """A first guess of each segment's state: position and velocity from its first readings
-    (a straight line through five), current the command before it (its steady value)."""
+    (a straight line through five), current the command before it (its steady value).
+    The position is kept between the ``stops`` (m): a reading outside the calibrated span
+    may lie beyond one, and a replay started there rests on the stop, where its readings
+    do not depend on the state the fit adjusts."""
     x0 = np.empty((starts.size, 3))
     t = np.arange(5) * ts
     for s, k in enumerate(starts):
         slope, offset = np.polyfit(t, reading[k : k + 5], 1)
-        x0[s] = offset, slope, command[k - 1 - delay]
+        x0[s] = min(max(offset, stops[0]), stops[1]), slope, command[k - 1 - delay]
     return x0
 
 
@@ -211,6 +267,7 @@ def fit_log(
     start: float | None = None,
     stop: float | None = None,
     substeps: int = 4,
+    staged: bool = True,
 ) -> Fit:
     """Fit the rig parameters ``keys`` to ``log`` (module docstring).
 
@@ -230,6 +287,9 @@ def fit_log(
         control start to the end.
     substeps : int
         RK4 steps per sample in the replay.
+    staged : bool
+        With several keys, first fit each alone, in order, each from the one before,
+        then all from there (default); False: all at once from ``rig``.
 
     Returns
     -------
@@ -243,6 +303,17 @@ def fit_log(
     """
     keys = tuple(keys)
     start_values = check_keys(rig, keys)
+    if staged and len(keys) > 1:
+        # A staged start: each key alone, in the order given, from the one before; then
+        # all together. Started jointly from a force constant 6 % off, the MagnetoShield's
+        # inductance ran to a quarter or to 1.3 times its value with a small error.
+        staged = rig
+        for key in keys:
+            staged = fit_log(log, staged, [key], segment=segment, start=start, stop=stop,
+                             substeps=substeps).rig
+        joint = fit_log(log, staged, keys, segment=segment, start=start, stop=stop,
+                        substeps=substeps, staged=False)
+        return replace(joint, start=start_values)
     ts = float(rig.sample_time)
     length = int(round(positive("--segment", segment) / ts))
     if length < 5:
@@ -254,7 +325,7 @@ def fit_log(
     reading, command, present = on_grid(log, ts)
     first = int(round((rig.control_start if start is None else start) / ts))
     last = reading.size if stop is None else min(reading.size, int(round(stop / ts)))
-    starts = segments(rig, reading, present, length, max(first, delay + 1), last)
+    starts = segments(rig, reading, present, length, max(first, delay + 1), last, command)
     if starts.size == 0:
         raise MaglevError(
             f"the log has no stretch of {length} samples ({length * ts:g} s) with the magnet "
@@ -263,11 +334,11 @@ def fit_log(
     observed = np.stack([reading[k : k + length] for k in starts])
     current_mode = rig.amplifier.sets_current
     n_state = 2 if current_mode else 3
-    x0_guess = _initial_states(reading, command, starts, ts, delay)
+    z_lo, z_hi = float(rig.stops.z_min), float(rig.stops.z_max)
+    x0_guess = _initial_states(reading, command, starts, ts, delay, (z_lo, z_hi))
     reparam = Reparam(rig, keys, start_values)
     n_keys = len(keys)
     u = np.ascontiguousarray(command)
-    z_lo, z_hi = float(rig.stops.z_min), float(rig.stops.z_max)
 
     def states(x: np.ndarray) -> np.ndarray:
         x0 = x0_guess.copy()
