@@ -28,6 +28,7 @@ vector, and gives the kernel its branch. ``docs/plant.md`` prints every table
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 from numba import njit
@@ -578,22 +579,55 @@ def law_derivs(law, current, pp, z, v, i, q, f_ext, dm):
 
 
 # -- array wrappers for the numpy-facing API (1-D float64 arrays of equal length) ---------
-@njit(cache=True)
+# Each compiles, on first use, for the sensor kind and A/D, or the force law and mode, of
+# the vector it is given (:func:`_for_vector`): a rig with the paper's law never compiles
+# the spline or grid laws' code.
+_COPIES: dict = {}
+
+
+def _for_vector(fn, **constants):
+    """``fn``'s code compiled with the module globals ``constants`` (names to ints or bools)
+    as constants, cached on disk under a name that carries them."""
+    key = (fn, tuple(sorted(constants.items())))
+    if key not in _COPIES:
+        suffix = "_".join(f"{name}{int(value)}" for name, value in sorted(constants.items()))
+        name = f"{fn.__name__}_{suffix}"
+        copy = types.FunctionType(fn.__code__, {**fn.__globals__, **constants}, name)
+        copy.__qualname__ = name
+        _COPIES[key] = njit(cache=True)(copy)
+    return _COPIES[key]
+
+
+def _sensor_constants(sp):
+    return {"SENSOR": int(sp[SP.kind]), "ADC": bool(sp[SP.adc_on] != 0.0)}
+
+
+def _plant_constants(pp):
+    return {"LAW": int(pp[PP.law]), "CURRENT": bool(pp[PP.mode] == MODE_CURRENT)}
+
+
+def _sensor_voltage_many(sp, z, i):
+    out = np.empty(z.size)
+    for k in range(z.size):
+        out[k] = kind_sensor_voltage(SENSOR, sp, z[k], i[k])  # noqa: F821 (_for_vector)
+    return out
+
+
 def sensor_voltage_many(sp, z, i):
     """:func:`sensor_voltage` over arrays, V."""
+    return _for_vector(_sensor_voltage_many, **_sensor_constants(sp))(sp, z, i)
+
+
+def _measure_many(sp, z, i, noise, u):
     out = np.empty(z.size)
     for k in range(z.size):
-        out[k] = sensor_voltage(sp, z[k], i[k])
+        out[k] = kind_measure(SENSOR, ADC, sp, z[k], i[k], noise[k], u[k])  # noqa: F821
     return out
 
 
-@njit(cache=True)
 def measure_many(sp, z, i, noise, u):
     """:func:`measure` over arrays, m."""
-    out = np.empty(z.size)
-    for k in range(z.size):
-        out[k] = measure(sp, z[k], i[k], noise[k], u[k])
-    return out
+    return _for_vector(_measure_many, **_sensor_constants(sp))(sp, z, i, noise, u)
 
 
 @njit(cache=True)
@@ -605,19 +639,27 @@ def actuate_many(ap, u):
     return out
 
 
-@njit(cache=True)
+def _force_many(pp, z, i):
+    out = np.empty((3, z.size))
+    for k in range(z.size):
+        out[0, k], out[1, k], out[2, k] = law_force(LAW, pp, z[k], i[k])  # noqa: F821
+    return out
+
+
 def force_many(pp, z, i):
     """:func:`force` over arrays: an (3, N) array of F N, dF/dz N/m, dF/di N/A."""
+    return _for_vector(_force_many, **_plant_constants(pp))(pp, z, i)
+
+
+def _derivs_many(pp, z, v, i, q, f_ext, dm):
     out = np.empty((3, z.size))
     for k in range(z.size):
-        out[0, k], out[1, k], out[2, k] = force(pp, z[k], i[k])
+        out[0, k], out[1, k], out[2, k] = law_derivs(
+            LAW, CURRENT, pp, z[k], v[k], i[k], q[k], f_ext[k], dm[k]  # noqa: F821
+        )
     return out
 
 
-@njit(cache=True)
 def derivs_many(pp, z, v, i, q, f_ext, dm):
     """:func:`derivs` over arrays: an (3, N) array of dz, dv, di."""
-    out = np.empty((3, z.size))
-    for k in range(z.size):
-        out[0, k], out[1, k], out[2, k] = derivs(pp, z[k], v[k], i[k], q[k], f_ext[k], dm[k])
-    return out
+    return _for_vector(_derivs_many, **_plant_constants(pp))(pp, z, v, i, q, f_ext, dm)

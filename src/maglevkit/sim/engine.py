@@ -34,7 +34,7 @@ from numba import njit
 from maglevkit import memory
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.plant.kernels import MODE_CURRENT, PP, SP, actuate, kind_measure, measure
+from maglevkit.plant.kernels import MODE_CURRENT, PP, SP, actuate, kind_measure, measure_many
 from maglevkit.sim.metrics import Metrics, step_metrics
 from maglevkit.sim.scenario import Scenario, sample_index
 from maglevkit.sim.stepper import advance_runs
@@ -545,7 +545,8 @@ def simulate(
         )
     ctrl = controller.copy()
     starts, which = np.unique(z_init, return_inverse=True)  # one reading per start position
-    ctrl.reset(n, np.array([measure(sp, z, 0.0, 0.0, 0.0) for z in starts.tolist()])[which])
+    rest = np.zeros(starts.size)
+    ctrl.reset(n, measure_many(sp, starts, rest, rest, rest)[which])
     states = ctrl.state
     params = ctrl.params
     seeds = scenario.seeds(n)
