@@ -74,14 +74,31 @@ uint16_t fw_dac_code_q(int32_t amps_q)
     return code >= MR_DAC_LEVELS - 1u ? (uint16_t)(MR_DAC_LEVELS - 1u) : (uint16_t)code;
 }
 
-float fw_amps(int32_t amps_q) { return ldexpf((float)amps_q, -MC_FRAC_U); }
+float fw_amps(int32_t amps_q)
+{
+    /* (float)amps_q times 2^-MC_FRAC_U by its exponent field: a nonzero count converts to
+     * a float of exponent >= 0, which stays normal (ldexpf takes twice as long) */
+    const float f = (float)amps_q;
+    uint32_t bits;
+    memcpy(&bits, &f, sizeof bits);
+    if (amps_q != 0) {
+        bits -= (uint32_t)MC_FRAC_U << 23;
+    }
+    float out;
+    memcpy(&out, &bits, sizeof out);
+    return out;
+}
 
-/* A position, m, in counts of 2^-MC_FRAC_Y m, to nearest (mc_update_q clamps it). */
+/* A position, m, in counts of 2^-MC_FRAC_Y m, to nearest, clamped to the export's input
+ * range as mc_update clamps the simulator's (NaN to its low end). */
 static int32_t position_q(float m)
 {
     const float q = floorf(ldexpf(m, MC_FRAC_Y) + 0.5f);
-    return q >= (float)MC_Y_MIN_Q ? (q <= (float)MC_Y_MAX_Q ? (int32_t)q : MC_Y_MAX_Q)
-                                  : MC_Y_MIN_Q;
+    if (!(q >= (float)MC_Y_MIN_Q)) {
+        return MC_Y_MIN_Q;
+    }
+    const int32_t v = q > (float)MC_Y_MAX_Q ? MC_Y_MAX_Q : (int32_t)q;
+    return v > MC_Y_MAX_Q ? MC_Y_MAX_Q : (v < MC_Y_MIN_Q ? MC_Y_MIN_Q : v);
 }
 #endif
 
@@ -105,6 +122,16 @@ static void put_record(fw_state *fw, const fw_record *rec)
     } else if (rec->stop_reason != FS_OK) {
         fw->records[(fw->record_head + FW_RECORDS - 1u) % FW_RECORDS] = *rec;
     }
+}
+
+/* a == b for the rules' write and the command: the same bits (the write is the command
+ * itself, a clamped value or 0 A), a 4-byte comparison instead of a float one. */
+static uint8_t same_float(float a, float b)
+{
+    uint32_t x, y;
+    memcpy(&x, &a, sizeof x);
+    memcpy(&y, &b, sizeof y);
+    return x == y;
 }
 
 static void stop(fw_state *fw, uint8_t reason)
@@ -209,7 +236,7 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
         reason = FS_HOST_TIMEOUT;
         write = 0.0f;
     }
-    const uint8_t as_computed = write == command;
+    const uint8_t as_computed = same_float(write, command);
     if (!as_computed && reason == FS_OK) {
         flags |= FW_FLAG_CLAMPED;
     }

@@ -2,6 +2,7 @@
 #include "safety.h"
 
 #include <math.h>
+#include <string.h>
 
 static float max2(float a, float b) { return a > b ? a : b; }
 static float min2(float a, float b) { return a < b ? a : b; }
@@ -34,6 +35,13 @@ static void calm_interval(float lo, float hi, const float at[2], const float r[2
     }
 }
 
+int32_t fs_order_key(float x)
+{
+    int32_t b;
+    memcpy(&b, &x, sizeof b);
+    return b < 0 ? (int32_t)(b ^ 0x7FFFFFFF) : b;
+}
+
 void fs_init(const fs_limits *lim, fs_state *s)
 {
     /* The codes that pass the rail, span and window rules, conservative by up to one code
@@ -45,10 +53,14 @@ void fs_init(const fs_limits *lim, fs_state *s)
     const float at[2] = {lim->support_code, lim->face_code};
     const float r[2] = {reach(lim->support_slope, lim->support_width, lim->peak_current),
                         reach(lim->face_slope, lim->face_width, lim->peak_current)};
-    calm_interval(pass_lo, pass_hi, at, r, &s->calm_lo, &s->calm_hi);
+    float calm_lo, calm_hi;
+    calm_interval(pass_lo, pass_hi, at, r, &calm_lo, &calm_hi);
+    s->calm_lo = fs_order_key(calm_lo);
+    s->calm_hi = fs_order_key(calm_hi);
     /* Within +-min(continuous, peak) with no heat spent, the clamp leaves the command and
      * the I^2t sum stays 0, which passes a budget >= 0. */
-    s->cool = lim->budget >= 0.0f ? min2(lim->continuous_current, lim->peak_current) : -1.0f;
+    s->cool = fs_order_key(
+        lim->budget >= 0.0f ? min2(lim->continuous_current, lim->peak_current) : -1.0f);
     s->last_code = NAN;
     s->same_run = 0;
     s->support_run = 0;
@@ -75,7 +87,8 @@ uint8_t fs_check(const fs_limits *lim, fs_state *s, float code, float command, f
     if (elapsed > lim->max_gap) {
         return trip(FS_OVERRUN, write);
     }
-    const uint8_t calm = code >= s->calm_lo && code <= s->calm_hi;
+    const int32_t key = fs_order_key(code);
+    const uint8_t calm = key >= s->calm_lo && key <= s->calm_hi;
     if (!calm) { /* the rules one by one */
         if (!isfinite(code)) {
             return trip(FS_BAD_READING, write);
@@ -112,7 +125,9 @@ uint8_t fs_check(const fs_limits *lim, fs_state *s, float code, float command, f
         return trip(FS_AT_FACE, write);
     }
     float w = command, heat = 0.0f;
-    if (!(s->heat == 0.0f && fabsf(command) <= s->cool)) { /* the command rules one by one */
+    /* heat is +0 or positive: zero bits; |command|'s key within cool's (NaN's is not) */
+    if (!(fs_order_key(s->heat) == 0 && fs_order_key(fabsf(command)) <= s->cool)) {
+        /* the command rules one by one */
         if (!isfinite(command)) {
             return trip(FS_BAD_COMMAND, write);
         }

@@ -57,9 +57,15 @@ typedef struct {
      * codes in [calm_lo, calm_hi] pass the rail, span and window rules and are beyond
      * both stops' reach with any command the clamp lets through; a command within +-cool
      * with no heat spent passes the command rules as it is. */
-    float calm_lo, calm_hi; /* codes (calm_lo > calm_hi: none) */
-    float cool;             /* A (negative: none) */
+    /* Kept as fs_order_key()s, so these tests are integer comparisons. */
+    int32_t calm_lo, calm_hi; /* codes (calm_lo > calm_hi: none) */
+    int32_t cool;             /* A (negative: none) */
 } fs_state;
+
+/* A float's bits as an int32 that orders as the float does: a > b for finite floats
+ * when key(a) > key(b) (-0 keys below +0; a positive NaN above +inf, a negative one below
+ * -inf), so a key test never passes a value the float test would fail. */
+int32_t fs_order_key(float x);
 
 /* A fresh state for a run under lim. */
 void fs_init(const fs_limits *lim, fs_state *s);
