@@ -22,9 +22,10 @@ RIGS = Path(__file__).resolve().parents[2] / "examples" / "rigs"
 
 @pytest.fixture(scope="module")
 def rig():
-    """The MagnetoShield as the board runs it: one sample of delay, no sensor noise."""
+    """The MagnetoShield's sensor as the board runs it: 1 kHz, one sample of delay, no
+    sensor noise."""
     base = Rig.from_toml(RIGS / "magnetoshield.toml")
-    return base.with_(delay_samples=1, **{"sensor.noise_std": 0.0})
+    return base.with_(delay_samples=1, sample_time=1e-3, **{"sensor.noise_std": 0.0})
 
 
 def _volts(sp, code):

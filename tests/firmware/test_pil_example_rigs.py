@@ -32,3 +32,13 @@ def test_the_published_magnetoshield_is_refused_in_one_line(capsys):
                  "--setpoint", "3.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "delay_samples must be 1" in err[0]
+
+
+def test_a_rig_sampled_off_the_boards_rate_is_refused_in_one_line(capsys, tmp_path):
+    """The MagnetoShield with the board's delay but its own 5 ms period: the boards tick at
+    1 kHz, so the firmware would run its 5 ms design at 1 ms without a word."""
+    board = tmp_path / "shield-delayed.toml"
+    Rig.from_toml(RIGS / "magnetoshield.toml").with_(delay_samples=1).to_toml(board)
+    assert main(["pil", "--rig", str(board), "--controller", "pd", "--setpoint", "3.5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "sample_time must be 0.001 s" in err[0] and "got 0.005 s" in err[0]

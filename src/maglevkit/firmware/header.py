@@ -25,6 +25,10 @@ from maglevkit.rt import safety
 #: delay, which the controllers must be designed for (the rig file's ``delay_samples``).
 BOARD_DELAY_SAMPLES = 1
 
+#: s: the boards' sample period. Timer1 (firmware/avr/board.c) and SysTick
+#: (firmware/stm32f4/board.c) tick at 1 kHz, whatever the rig file's ``sample_time``.
+BOARD_SAMPLE_TIME = 1e-3
+
 #: Host-loop mode: periods without a command frame after which the board writes 0 A and
 #: stops (``host_timeout``). 5 ms is 0.2 time constants of the paper rig's open-loop pole
 #: (39.7 rad/s), and five times the host's whole exchange budget of one period.
@@ -134,7 +138,8 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
     Raises
     ------
     MaglevError
-        For a rig with an ideal (unquantized) A/D or D/A.
+        For a rig with an ideal (unquantized) A/D or D/A, a delay other than
+        :data:`BOARD_DELAY_SAMPLES` or a sample time other than :data:`BOARD_SAMPLE_TIME`.
     """
     if not (rig.adc.quantize and rig.dac.quantize):
         raise MaglevError(
@@ -145,6 +150,11 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
             f"delay_samples must be {BOARD_DELAY_SAMPLES} for firmware: the board's output "
             f"follows each reading by one sample (firmware/rigs/paper-board.toml); got "
             f"{rig.delay_samples}"
+        )
+    if not math.isclose(float(rig.sample_time), BOARD_SAMPLE_TIME, rel_tol=1e-9):
+        raise MaglevError(
+            f"sample_time must be {BOARD_SAMPLE_TIME:g} s for firmware: the boards' timers "
+            f"tick at 1 kHz; got {float(rig.sample_time):g} s"
         )
     ap = rig.actuator_params()
     lim = safety.limits(rig) if limits is None else limits
