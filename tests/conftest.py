@@ -7,6 +7,9 @@ its resident memory says nothing about the process a user's command runs in. Eac
 therefore sees the resident memory of a fresh process that imported the commands and the
 engine (measured once per worker, in a subprocess) plus what the worker has grown since
 the test began, so a budget check in a test judges what it would judge on a user's machine.
+
+The ``maglev`` command keeps designs on disk (:mod:`maglevkit.control.cache`); the suite
+gives it a folder of its own, so no test reads or leaves designs in the user's cache.
 """
 
 from __future__ import annotations
@@ -26,6 +29,16 @@ FRESH = (
 
 #: The process's own measure, before the fixtures below replace it.
 REAL_RESIDENT = memory.resident
+
+
+@pytest.fixture(scope="session", autouse=True)
+def design_cache_of_the_session(tmp_path_factory):
+    """``$MAGLEV_CACHE_DIR`` set to a fresh folder for the session (commands run in this
+    process and in subprocesses inherit it). Yields the folder."""
+    folder = tmp_path_factory.mktemp("design-cache")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MAGLEV_CACHE_DIR", str(folder))
+        yield folder
 
 
 @pytest.fixture(scope="session", autouse=True)
