@@ -36,14 +36,19 @@ void fw_init(fw_state *fw, uint8_t last_reset)
  * as the simulator does (maglevkit.firmware.header.position_table); in flash on the AVR. */
 static const float POSITIONS[MR_POSITION_CODES] FW_ROM = MR_POSITION_TABLE;
 
-float fw_position(uint16_t adc_code)
+/* The table entry of an A/D code. A code outside the table trips the span or window rule
+ * at this sample, so the position it reads (the table's end) never reaches the coil. */
+static uint16_t table_entry(uint16_t adc_code)
 {
-    /* A code outside the table trips the span or window rule at this sample, so the
-     * position it reads (the table's end) never reaches the coil. */
     const uint16_t last = (uint16_t)(MR_POSITION_FIRST + MR_POSITION_CODES - 1u);
     const uint16_t c = adc_code < MR_POSITION_FIRST ? (uint16_t)MR_POSITION_FIRST
                                                     : (adc_code > last ? last : adc_code);
-    return FW_ROM_FLOAT(&POSITIONS[c - MR_POSITION_FIRST]);
+    return (uint16_t)(c - MR_POSITION_FIRST);
+}
+
+float fw_position(uint16_t adc_code)
+{
+    return FW_ROM_FLOAT(&POSITIONS[table_entry(adc_code)]);
 }
 
 #ifdef MC_FIXED
@@ -56,10 +61,7 @@ static const int32_t POSITIONS_Q[MR_POSITION_CODES] FW_ROM = MF_POSITION_TABLE_Q
 
 int32_t fw_position_q(uint16_t adc_code)
 {
-    const uint16_t last = (uint16_t)(MR_POSITION_FIRST + MR_POSITION_CODES - 1u);
-    const uint16_t c = adc_code < MR_POSITION_FIRST ? (uint16_t)MR_POSITION_FIRST
-                                                    : (adc_code > last ? last : adc_code);
-    return FW_ROM_I32(&POSITIONS_Q[c - MR_POSITION_FIRST]);
+    return FW_ROM_I32(&POSITIONS_Q[table_entry(adc_code)]);
 }
 
 uint16_t fw_dac_code_q(int32_t amps_q)

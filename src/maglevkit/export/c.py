@@ -33,6 +33,7 @@ from maglevkit.errors import MaglevError
 from maglevkit.export.affine import affine_law
 from maglevkit.export.fixed import fixed_law
 from maglevkit.export.fixed_c import fixed_header, fixed_source
+from maglevkit.export.interface import declarations
 from maglevkit.export.laws import CLaw, constant_values, law_of, table_values
 from maglevkit.validate import one_of
 
@@ -184,17 +185,7 @@ def _header(controller: Any, law: CLaw, precision: str, values: dict, intro: lis
             f"#define MC_SAMPLE_TIME {controller.sample_time!r} /* s */",
             limits,
             "",
-            "/* The controller's state: plain values only. */",
-            "typedef struct {",
-            members,
-            "} mc_state;",
-            "",
-            "/* Start afresh, at rest at the first reading y0 (m): as Controller.reset(1, y0). */",
-            "void mc_reset(mc_state *s, mc_real y0);",
-            "",
-            "/* One sample: reading y (m) and command r (m) -> the limited current command, A. */",
-            "mc_real mc_update(mc_state *s, mc_real y, mc_real r);",
-            "",
+            *declarations(members),
             "#endif /* MAGLEV_CONTROLLER_H */",
             "",
         ]

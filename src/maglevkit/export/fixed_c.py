@@ -20,6 +20,7 @@ from __future__ import annotations
 from typing import Any
 
 from maglevkit.export.fixed import FixedLaw, Row
+from maglevkit.export.interface import declarations
 
 #: The accumulator's bytes A-D are columns 4-7 of the 64-bit sum; column 3 is the guard g.
 _COLUMN_ADDS = {
@@ -235,17 +236,7 @@ def fixed_header(plan: FixedLaw, controller: Any, comment: str, sample_time: flo
             f"/* One update's command error <= {e_u:.3g} A against the double map of the same",
             " * state (maglevkit.export.fixed: truncation, coefficient and input rounding). */",
             "",
-            "/* The controller's state: plain values only. */",
-            "typedef struct {",
-            members,
-            "} mc_state;",
-            "",
-            "/* Start afresh at the first reading y0 (m): as Controller.reset(1, y0). */",
-            "void mc_reset(mc_state *s, mc_real y0);",
-            "",
-            "/* One sample: reading y (m) and command r (m) -> the limited current command, A. */",
-            "mc_real mc_update(mc_state *s, mc_real y, mc_real r);",
-            "",
+            *declarations(members),
             "/* The same in integers: y0, y, r in counts of 2^-MC_FRAC_Y m, y and r within",
             " * [MC_Y_MIN_Q, MC_Y_MAX_Q] (mc_update and a board's position table clamp them",
             " * there; mc_reset_q clamps y0); returns the limited command in counts of",
