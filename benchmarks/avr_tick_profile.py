@@ -4,7 +4,8 @@
 ``firmware/tools/profile.c`` with each controller's export (default fixed, as the AVR
 build) and the paper-board rig, runs it in the lockstep harness, and prints the cycles (and
 us at 16 MHz) of a float multiply, add and divide, the position of an A/D code, the
-controller's update, the safety rules, the D/A code and the whole ``fw_tick`` (the integer
+controller's update, the safety rules (a calm code, and codes at the support and at the face
+with 0.36 A held), the D/A code and the whole ``fw_tick`` (the integer
 position, update and D/A code with a fixed-point export): the median of the last three of
 four repeats (the first starts from the reset state).
 """
@@ -30,6 +31,8 @@ PIECES = (
     "fw_position",
     "mc_update",
     "fs_check",
+    "fs_check support",
+    "fs_check face",
     "fw_dac_code",
     "fw_tick",
 )

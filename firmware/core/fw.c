@@ -10,31 +10,24 @@
 #include "maglev_fixed.h"
 #endif
 
-#ifdef __AVR__
-#include <avr/pgmspace.h>
-#define FW_ROM PROGMEM
-#define FW_ROM_FLOAT(p) pgm_read_float(p)
-#define FW_ROM_I32(p) ((int32_t)pgm_read_dword(p))
-#else
-#define FW_ROM
-#define FW_ROM_FLOAT(p) (*(p))
-#define FW_ROM_I32(p) (*(p))
-#endif
-
-static const fs_limits LIMITS = MR_LIMITS;
+const fs_limits fw_limits = MR_LIMITS;
+static const fs_band SUPPORT_BANDS[] FS_ROM = MR_SUPPORT_BANDS;
+static const fs_band FACE_BANDS[] FS_ROM = MR_FACE_BANDS;
+const fs_stops fw_stops = {{MR_SUPPORT_FIRST, MR_SUPPORT_CODES, SUPPORT_BANDS},
+                           {MR_FACE_FIRST, MR_FACE_CODES, FACE_BANDS}};
 
 void fw_init(fw_state *fw, uint8_t last_reset)
 {
     memset(fw, 0, sizeof *fw);
     mp_rx_init(&fw->rx);
-    fs_init(&LIMITS, &fw->safety);
+    fs_init(&fw_limits, &fw->safety);
     fw->last_reset = last_reset;
     fw->stop_reason = last_reset == FW_WATCHDOG_RESET ? FS_WATCHDOG : FS_OK;
 }
 
 /* The position of each code that passes the span and window rules, computed by the host
  * as the simulator does (maglevkit.firmware.header.position_table); in flash on the AVR. */
-static const float POSITIONS[MR_POSITION_CODES] FW_ROM = MR_POSITION_TABLE;
+static const float POSITIONS[MR_POSITION_CODES] FS_ROM = MR_POSITION_TABLE;
 
 /* The table entry of an A/D code. A code outside the table trips the span or window rule
  * at this sample, so the position it reads (the table's end) never reaches the coil. */
@@ -48,7 +41,7 @@ static uint16_t table_entry(uint16_t adc_code)
 
 float fw_position(uint16_t adc_code)
 {
-    return FW_ROM_FLOAT(&POSITIONS[table_entry(adc_code)]);
+    return FS_ROM_FLOAT(&POSITIONS[table_entry(adc_code)]);
 }
 
 #ifdef MC_FIXED
@@ -57,11 +50,11 @@ float fw_position(uint16_t adc_code)
 #endif
 
 /* The same positions in counts of 2^-MC_FRAC_Y m (maglevkit.firmware.fixed_header). */
-static const int32_t POSITIONS_Q[MR_POSITION_CODES] FW_ROM = MF_POSITION_TABLE_Q;
+static const int32_t POSITIONS_Q[MR_POSITION_CODES] FS_ROM = MF_POSITION_TABLE_Q;
 
 int32_t fw_position_q(uint16_t adc_code)
 {
-    return FW_ROM_I32(&POSITIONS_Q[table_entry(adc_code)]);
+    return FS_ROM_I32(&POSITIONS_Q[table_entry(adc_code)]);
 }
 
 uint16_t fw_dac_code_q(int32_t amps_q)
@@ -233,7 +226,7 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
     float write = 0.0f;
     const float elapsed =
         late_periods ? (float)(1u + late_periods) * MR_SAMPLE_TIME : MR_SAMPLE_TIME;
-    uint8_t reason = fs_check(&LIMITS, &fw->safety, (float)adc_code, command, elapsed, &write);
+    uint8_t reason = fs_check(&fw_limits, &fw_stops, &fw->safety, adc_code, command, elapsed, &write);
     if (reason == FS_OK && fw->mode == FW_HOST && fw->host_missing > MR_HOST_TIMEOUT_PERIODS) {
         reason = FS_HOST_TIMEOUT;
         write = 0.0f;
@@ -309,7 +302,7 @@ uint8_t fw_handle(fw_state *fw, const mp_msg *msg)
         if (!fw->configured || fw->running) {
             return ack(fw, 0);
         }
-        fs_init(&LIMITS, &fw->safety);
+        fs_init(&fw_limits, &fw->safety);
         fw->k = 0;
         fw->host_fresh = 0;
         fw->host_missing = 0;

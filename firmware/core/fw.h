@@ -87,6 +87,10 @@ typedef struct {
     uint8_t ack_status;     /* of the last ack: 0 accepted, 1 rejected */
 } fw_state;
 
+/* The rig's safety limits and stop bands (maglev_rig.h), as fw_tick checks them. */
+extern const fs_limits fw_limits;
+extern const fs_stops fw_stops;
+
 void fw_init(fw_state *fw, uint8_t last_reset);
 
 /* One sample (interrupt context): adc_code is the sample's reading, late_periods the

@@ -42,14 +42,14 @@ uint8_t host_encode(uint8_t type, uint16_t seq, const uint8_t *body, uint8_t len
 
 /* Run fs_check over a sequence with the rig's limits; reasons[i] is sample i's reason and
  * writes[i] its write (A). Stops after the first trip; returns the samples checked. */
-uint32_t host_safety(const float *codes, const float *commands, const float *elapsed,
+uint32_t host_safety(const uint16_t *codes, const float *commands, const float *elapsed,
                      uint32_t n, uint8_t *reasons, float *writes)
 {
-    static const fs_limits limits = MR_LIMITS;
     fs_state s;
-    fs_init(&limits, &s);
+    fs_init(&fw_limits, &s);
     for (uint32_t i = 0; i < n; i++) {
-        reasons[i] = fs_check(&limits, &s, codes[i], commands[i], elapsed[i], &writes[i]);
+        reasons[i] =
+            fs_check(&fw_limits, &fw_stops, &s, codes[i], commands[i], elapsed[i], &writes[i]);
         if (reasons[i] != FS_OK) {
             return i + 1u;
         }

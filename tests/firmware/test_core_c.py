@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from firmware_helpers import needs
 
+from maglevkit.firmware import stop_bands
 from maglevkit.rt import protocol, safety
 from maglevkit.rt.protocol import MESSAGES, Reader, encode
 
@@ -122,18 +123,23 @@ def test_c_and_python_receivers_agree_on_damaged_streams(core):
 
 
 def c_safety(core, codes, commands, elapsed):
+    """The host build's fs_check over whole A/D codes (a board's readings)."""
     n = len(codes)
     f = ctypes.c_float * n
     reasons = (ctypes.c_uint8 * n)()
     writes = f()
-    m = core.host_safety(f(*codes), f(*commands), f(*elapsed), n, reasons, writes)
+    whole = (ctypes.c_uint16 * n)(*(int(c) for c in codes))
+    m = core.host_safety(whole, f(*commands), f(*elapsed), n, reasons, writes)
     return list(reasons[:m]), list(writes[:m])
 
 
 def py_safety(lim, codes, commands, elapsed):
+    """rt.safety.check over the same samples, with the limits and inputs as the board
+    holds them (in float)."""
+    lim, f32 = stop_bands.board_limits(lim), np.float32
     state, reasons, writes = safety.initial_state(), [], []
     for c, u, e in zip(codes, commands, elapsed, strict=True):
-        state, reason, w = safety.check(lim, state, c, u, e)
+        state, reason, w = safety.check(lim, state, float(c), float(f32(u)), float(f32(e)))
         reasons.append(reason)
         writes.append(w)
         if reason:
@@ -150,14 +156,15 @@ def fault_sequences(lim):
     seqs = {
         "healthy": ([mid + (k % 3) for k in range(n)], [0.3] * n, [ts] * n),
         "overrun": ([mid] * 5, [0.3] * 5, [ts] * 4 + [lim.max_gap * 1.5]),
-        "bad_reading": ([mid, mid, np.nan], [0.3] * 3, [ts] * 3),
         "adc_rail": ([mid, mid, 0.0], [0.3] * 3, [ts] * 3),
         "out_of_span": ([mid, np.floor(lim.span_lo) - 3.0], [0.3] * 2, [ts] * 2),
         "bad_command": ([mid, mid + 1], [0.3, np.inf], [ts] * 2),
         "clamped": ([mid + (k % 2) for k in range(6)], [5.0] * 6, [ts] * 6),
+        # 1.7 A: the budget is not spent on a whole sample (at the peak it is, and there
+        # the board's float sum and the double of Python may fall either side of the tie)
         "current_budget": (
             [mid + (k % 2) for k in range(3000)],
-            [lim.peak_current] * 3000,
+            [1.7] * 3000,
             [ts] * 3000,
         ),
         "at_face": (

@@ -18,6 +18,7 @@ import numpy as np
 
 from maglevkit import __version__
 from maglevkit.errors import MaglevError
+from maglevkit.firmware import stop_bands
 from maglevkit.plant import kernels
 from maglevkit.rt import safety
 
@@ -203,6 +204,7 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
         *(f"{line} \\" for line in fields),
         "}",
         "",
+        *stop_bands.header_lines(lim),
         "#endif /* MAGLEV_RIG_H */",
         "",
     ]
