@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from maglevkit.control import law_tables
+from maglevkit.control.laws import law_tables
 from maglevkit.plant import kernels
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -19,7 +19,7 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 #: docs page -> (module named in the marker, the generated text).
 BLOCKS = {
     "plant.md": ("maglevkit.plant.kernels", kernels.layout_tables),
-    "control.md": ("maglevkit.control", law_tables),
+    "control.md": ("maglevkit.control.laws", law_tables),
 }
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from maglevkit.cli import main
-from maglevkit.experiments import paper, reproduction
+from maglevkit.experiments import catalog, paper, reproduction
 from maglevkit.experiments.claims import (
     CLAIM_IDS,
     NOT_JUDGED,
@@ -106,7 +106,7 @@ def test_claims_json_schema(quick):
     assert {row["variant"] for row in data["sensitivity"]} == {"ideal", "base"}
     assert data["not_judged"] == []  # --quick's sweep resolves its own edge tolerance
     for name, judged in data["tdc_alternatives"].items():
-        assert name in paper.APPENDIX_TDCS
+        assert name in catalog.APPENDIX_TDCS
         assert [c["id"] for c in judged] == ["tdc-range", "disturbance", "added-mass"]
 
 

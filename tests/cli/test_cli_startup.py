@@ -35,3 +35,22 @@ def test_a_compile_is_announced_once(capsys):
         event.unregister("numba:compile", note)
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "compiling the numerical kernels once" in err, err
+
+
+def test_simulate_with_its_design_kept_loads_no_python_control(tmp_path):
+    """The first call designs (python-control), the second reads the kept controllers."""
+    code = (
+        "import sys; from maglevkit.control import cache; from maglevkit.cli import main;"
+        f"cache.enable({str(tmp_path / 'designs')!r});"
+        "status = main(['simulate', '--controller', 'pd', '--setpoint', '1', '--duration', "
+        f"'1', '--out', {str(tmp_path / 'out')!r}]);"
+        "print(status, sorted({m for m in sys.modules if m.split('.')[0] == 'control'} | "
+        "{m for m in sys.modules if m in ('scipy.signal', 'matplotlib.pyplot')}))"
+    )
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+            for _ in range(2)]
+    for done in runs:
+        assert done.returncode == 0, done.stderr
+    first, second = (done.stdout.strip().splitlines()[-1] for done in runs)
+    assert first.startswith("0 [") and "'control'" in first
+    assert second == "0 []"

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 from control_helpers import PD_ARGS, TDC_ARGS, TS
 
-from maglevkit.control import LAWS, PD, TDC, ModelFollowingPD
+from maglevkit.control import PD, TDC, ModelFollowingPD
 from maglevkit.control.alternatives import full_design
 from maglevkit.control.law import Law, Param
+from maglevkit.control.laws import LAWS
 from maglevkit.errors import MaglevError
 from maglevkit.layout import Layout
 from maglevkit.plant import Rig

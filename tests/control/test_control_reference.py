@@ -5,7 +5,14 @@ import numpy as np
 from control_helpers import TDC_ARGS, TS
 
 from maglevkit.control import TDC, ModelFollowingPD
-from maglevkit.control.reference import statespace
+
+
+def reference_statespace(omega_n: float, zeta: float) -> control.StateSpace:
+    """The corrected eq. (10), ``x'' = -wn^2 x - 2 zeta wn x' + wn^2 r``, as a continuous
+    python-control system: states [x_m, v_m], input r, output x_m."""
+    wn2 = omega_n**2
+    return control.ss([[0.0, 1.0], [-wn2, -2.0 * zeta * omega_n]], [[0.0], [wn2]],
+                      [[1.0, 0.0]], [[0.0]])
 
 
 def test_reference_step_matches_continuous_model_at_the_samples():
@@ -18,7 +25,7 @@ def test_reference_step_matches_continuous_model_at_the_samples():
         c.update(0.0, 1e-3)
         xm[k], vm[k] = c.state[0, list(c.reference_slots)]
     t = np.arange(n) * TS
-    ref = control.step_response(1e-3 * statespace(4.5, 0.89), T=t, return_x=True)
+    ref = control.step_response(1e-3 * reference_statespace(4.5, 0.89), T=t, return_x=True)
     np.testing.assert_allclose(xm, ref.outputs, rtol=0, atol=1e-13)
     np.testing.assert_allclose(vm, ref.states[1], rtol=0, atol=1e-12)
 

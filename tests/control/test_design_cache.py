@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
-from maglevkit.control import cache
+from maglevkit.control import cache, designed
 from maglevkit.control import design as D
 from maglevkit.plant import Rig
 
@@ -115,3 +115,22 @@ def test_off_by_default_and_bounded(tmp_path, monkeypatch):
     finally:
         cache.disable()
     assert len(list(tmp_path.glob("x-*.pickle"))) == 2
+
+
+def test_the_kept_controllers_are_the_designed_ones_bit_for_bit(folder):
+    rig = Rig.paper()
+    cache.disable()
+    fresh = D.rig_design(rig).controllers()
+    assert designed.stored(rig, None, D.Specs()) is None  # the cache is off
+    cache.enable(folder)
+    assert designed.stored(rig, None, D.Specs()) is None  # nothing kept yet
+    kept = D.default_controllers(rig)
+    again = designed.stored(rig, None, D.Specs())
+    assert kept.keys() == again.keys() == fresh.keys()
+    for name, c in fresh.items():
+        for other in (kept[name], again[name]):
+            assert type(other) is type(c) and other.sample_time == c.sample_time
+            assert other.params.tobytes() == c.params.tobytes(), name
+    # another z0 or other specs are other entries
+    assert designed.stored(rig, 2e-3, D.Specs()) is None
+    assert designed.stored(rig, None, D.Specs(pd_settling_time=0.2)) is None

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from maglevkit.cli import main
-from maglevkit.experiments import paper
+from maglevkit.experiments import catalog, paper
 from maglevkit.experiments.compare import Battery
 from maglevkit.plant import Rig
 
@@ -23,7 +23,7 @@ def test_the_papers_rig_maps_to_the_papers_plan_and_battery():
     for battery, default in ((Battery(), Battery()), (Battery.quick(), Battery.quick())):
         assert battery.for_rig(Rig.paper()) == default
     # the paper's own rig file too (its values as the file has them)
-    assert Battery().for_rig(paper.load_rig(None)) == Battery()
+    assert Battery().for_rig(catalog.load_rig(None)) == Battery()
 
 
 # The scale by hand from the rig files: the paper's rig has 1 mm below its 1 mm design

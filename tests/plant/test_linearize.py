@@ -4,6 +4,7 @@ import control
 import numpy as np
 import pytest
 
+from maglevkit.control.design import plant_statespace
 from maglevkit.errors import MaglevError
 from maglevkit.plant import Rig
 
@@ -32,9 +33,9 @@ def test_paper_stiffness_is_evaluated_at_the_rounded_current(paper):
     assert round(paper.linearize(1e-3).K_z, 4) == 11.6038
 
 
-def test_statespace_is_the_double_integrator_with_negative_spring(paper):
+def test_plant_statespace_is_the_double_integrator_with_negative_spring(paper):
     lin = paper.linearize(1.5e-3)
-    sys = lin.statespace
+    sys = plant_statespace(lin.a, lin.b)
     assert isinstance(sys, control.StateSpace)
     np.testing.assert_array_equal(sys.A, [[0.0, 1.0], [lin.a, 0.0]])
     np.testing.assert_array_equal(sys.B, [[0.0], [lin.b]])

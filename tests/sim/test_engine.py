@@ -13,15 +13,17 @@ from maglevkit.sim import OutcomeRules, Save, Scenario, simulate
 def reference_loop(rig, controller, setpoint, duration):
     """The same closed loop from python-control's ZOH model of the linear plant.
 
-    The plant is ``rig.linearize(z0).statespace`` sampled by ``control.sample_system``; the
-    controller runs through its Python path (``Controller.update``), one sample at a time,
-    from the control start, with ``rig.delay_samples`` samples of delay. Before the first
-    command acts, the magnet rests on the support (the tests check it is pushed down there).
+    The plant is ``rig.linearize(z0)`` (eq. 6) as a python-control system, sampled by
+    ``control.sample_system``; the controller runs through its Python path
+    (``Controller.update``), one sample at a time, from the control start, with
+    ``rig.delay_samples`` samples of delay. Before the first command acts, the magnet rests
+    on the support (the tests check it is pushed down there).
     """
     z0 = rig.force.linear_z0
     lin = rig.linearize(z0)
     ts = rig.sample_time
-    plant = control.sample_system(lin.statespace, ts, method="zoh")
+    cont = control.ss([[0.0, 1.0], [lin.a, 0.0]], [[0.0], [lin.b]], [[1.0, 0.0]], [[0.0]])
+    plant = control.sample_system(cont, ts, method="zoh")
     A, B, C = (np.asarray(M) for M in (plant.A, plant.B, plant.C))
     n_t = int(round(duration / ts)) + 1
     k_start = int(round(rig.control_start / ts))

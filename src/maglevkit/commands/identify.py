@@ -50,7 +50,7 @@ def _seconds(option: str, text: str | None) -> float | None:
 def run(args: argparse.Namespace) -> int:
     """Read, fit, print, write."""
     # lazy: CLI start-up time
-    from maglevkit.experiments.paper import load_rig
+    from maglevkit.experiments.catalog import load_rig
     from maglevkit.ident import fit_log, load_log
     from maglevkit.validate import parse_number
 

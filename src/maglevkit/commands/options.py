@@ -173,7 +173,7 @@ def rig_from_args(args: argparse.Namespace):
         When the rig file does not exist.
     """
     # lazy: CLI start-up time
-    from maglevkit.experiments.paper import load_rig
+    from maglevkit.experiments.catalog import load_rig
     from maglevkit.validate import parse_number
 
     rig = load_rig(args.rig)
@@ -209,7 +209,7 @@ def plant_rig(args: argparse.Namespace, nominal: Any):
         For a bad rig file, or a plant whose sampling period differs from the nominal's.
     """
     # lazy: CLI start-up time
-    from maglevkit.experiments.paper import load_rig
+    from maglevkit.experiments.catalog import load_rig
 
     if getattr(args, "plant_rig", None) is None:
         return None
@@ -242,7 +242,7 @@ def specs(args: argparse.Namespace):
         For a ``--spec`` without ``=``, an unknown name or a bad value (one line).
     """
     # lazy: CLI start-up time
-    from maglevkit.control.design import Specs
+    from maglevkit.control.specs import Specs
 
     pairs = []
     for text in args.spec:
@@ -288,13 +288,20 @@ class RunOptions:
     def build_controller(self):
         """The controller to run: the designed one of that name, or for ``c:DIR`` the export
         in DIR compiled on the host (:func:`maglevkit.export.load_c`), whose sample time must
-        be the rig's."""
+        be the rig's. A designed controller comes from the design cache when the design is
+        in it (without loading python-control), else from the design."""
         # lazy: CLI start-up time
-        from maglevkit.experiments.paper import controller_named
+        from maglevkit.control.designed import stored
 
         if self.loaded is not None:
             return self.loaded.controller.copy()
         if not self.controller.startswith(C_PREFIX):
+            kept = stored(self.rig, None, self.specs)
+            if kept is not None and self.controller in kept:
+                return kept[self.controller]
+            # lazy: python-control, only to compute a design the cache lacks (start-up time)
+            from maglevkit.experiments.paper import controller_named
+
             return controller_named(self.rig, self.controller, self.specs)
         # lazy: CLI start-up time
         from maglevkit.export import load_c
@@ -311,7 +318,7 @@ class RunOptions:
     def label(self) -> str:
         """How outputs name the controller: its report label, or ``C export of NAME``."""
         # lazy: CLI start-up time
-        from maglevkit.experiments.paper import LABELS
+        from maglevkit.experiments.catalog import LABELS
 
         return LABELS.get(self.controller, f"C export ({self.controller})")
 
@@ -340,7 +347,7 @@ def run_options(args: argparse.Namespace) -> RunOptions:
     file, the nominal rig is the file's and ``--spec`` has nothing to design.
     """
     # lazy: CLI start-up time
-    from maglevkit.experiments.paper import CHOICES
+    from maglevkit.experiments.catalog import CHOICES
     from maglevkit.validate import in_range, parse_number, positive
 
     loaded = None
@@ -447,7 +454,8 @@ def board_design(args: argparse.Namespace) -> tuple[Any, str, Any, Any]:
         For an unknown controller, or a bad rig file or specification (one line).
     """
     # lazy: CLI start-up time
-    from maglevkit.experiments.paper import CHOICES, controller_named, load_rig
+    from maglevkit.experiments.catalog import CHOICES, load_rig
+    from maglevkit.experiments.paper import controller_named
     from maglevkit.firmware.build import firmware_dir
 
     if args.controller not in CHOICES:

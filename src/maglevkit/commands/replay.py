@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     """Read, replay, print, write."""
     # lazy: CLI start-up time
     from maglevkit.control.controller_file import load_controller
-    from maglevkit.experiments.paper import load_rig
+    from maglevkit.experiments.catalog import load_rig
     from maglevkit.experiments.replay import load_run, logged_controller, replay
     from maglevkit.report import replay as R
     from maglevkit.report.figures import write_figure

@@ -4,6 +4,10 @@ An unstable run is a result, not an error: the outcome is printed and the exit s
 is 0. Bad input (an unknown controller, a set-point outside the stops, a negative
 duration, a malformed ``MM@S``, a bad rig file or ``--spec``) is one line on stderr and
 exit status 2.
+
+With its design in the design cache, a call loads no python-control; so the metrics
+table's python-control cross-check of the settling time is ``n/a`` here (``maglev
+reproduce`` gives it for the paper's step responses).
 """
 
 from __future__ import annotations
@@ -96,7 +100,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Validate the options, run the scenario, write the files, print the summary."""
     # lazy: CLI start-up time
-    from maglevkit.experiments.paper import single_run, step_info_settling, step_time
+    from maglevkit.experiments.single import single_run
     from maglevkit.sim.engine import sample_bytes
     from maglevkit.sim.scenario import sample_index
     from maglevkit.validate import integer
@@ -124,15 +128,13 @@ def run(args: argparse.Namespace) -> int:
     )
     traj = single_run(
         rig,
-        opts.controller,
+        controller,
         setpoint * 1e-3,
         duration,
         spikes=events["--spike"],
         force_impulses=events["--force-impulse"],
         mass_steps=events["--added-mass"],
         seed=seed,
-        specs=opts.specs,
-        controller=controller,
         design_rig=None if opts.plant is None else opts.rig,
         memory_budget=opts.memory_budget,
     )
@@ -151,8 +153,7 @@ def run(args: argparse.Namespace) -> int:
     with staged_dir(out) as stage:  # the three files appear at once
         traj.save(stage / data_path.name)
         _, csv = F.write_figure(stage / png.name, panels)
-    info = step_info_settling(traj, step_time(rig))
-    rows = metrics_rows("simulate", opts.label, [f"{setpoint:g} mm"], traj, info)
+    rows = metrics_rows("simulate", opts.label, [f"{setpoint:g} mm"], traj)
     print(table_markdown(metrics_table(rows)))
     if opts.plant is not None:
         print(f"controller designed on {opts.designed_on}; plant: {args.plant_rig}")

@@ -88,18 +88,30 @@ def key(kind: str, inputs: Any) -> str:
     return f"{kind}-{hashlib.sha256(text.encode()).hexdigest()[:32]}"
 
 
-def memo(kind: str, inputs: Any, compute: Callable[[], Any]) -> Any:
-    """``compute()``, or the result stored for ``(kind, inputs)`` by an earlier call.
-
-    Without :func:`enable`, always ``compute()``.
-    """
+def lookup(kind: str, inputs: Any) -> Any:
+    """The result stored for ``(kind, inputs)`` by an earlier :func:`memo`, or ``None``
+    (none stored, an entry that cannot be read, or the cache off)."""
     if _folder is None:
-        return compute()
+        return None
     path = _folder / f"{key(kind, inputs)}.pickle"
     with contextlib.suppress(OSError, pickle.UnpicklingError, EOFError, AttributeError,
                              ImportError, IndexError, TypeError, ValueError):
         with path.open("rb") as f:
             return pickle.load(f)
+    return None
+
+
+def memo(kind: str, inputs: Any, compute: Callable[[], Any]) -> Any:
+    """``compute()``, or the result stored for ``(kind, inputs)`` by an earlier call.
+
+    Without :func:`enable`, always ``compute()``. ``compute`` must not return ``None``.
+    """
+    if _folder is None:
+        return compute()
+    found = lookup(kind, inputs)
+    if found is not None:
+        return found
+    path = _folder / f"{key(kind, inputs)}.pickle"
     result = compute()
     with contextlib.suppress(OSError, MaglevError):
         with atomic_path(path) as tmp:

@@ -4,7 +4,7 @@
 ``--controller-file FILE.toml`` on ``simulate``, ``run``, ``reproduce`` and ``export``
 loads it (:func:`load_controller`). The file is TOML, SI units, four tables::
 
-    [controller]     law = "tdc" (a key of maglevkit.control.LAWS), sample_time (s)
+    [controller]     law = "tdc" (a key of maglevkit.control.laws.LAWS), sample_time (s)
     [params]         every parameter of the law by name (docs/control.md), each with its
                      unit and where the design took it from in a comment
     [specs]          every design specification (maglevkit.control.design.Specs)
@@ -27,9 +27,9 @@ from typing import Any
 import tomli_w
 
 from maglevkit import atomic
-from maglevkit.control import LAWS
 from maglevkit.control.base import Controller
 from maglevkit.control.design import Specs
+from maglevkit.control.laws import LAWS
 from maglevkit.errors import MaglevError
 from maglevkit.plant import Rig
 from maglevkit.tomlfile import read_toml
@@ -84,7 +84,7 @@ def controller_toml(
     Parameters
     ----------
     controller : Controller
-        One parameter set of a law in :data:`maglevkit.control.LAWS`.
+        One parameter set of a law in :data:`maglevkit.control.laws.LAWS`.
     rig : Rig
         The rig it was designed on.
     specs : Specs

@@ -16,8 +16,8 @@ True
 
 from __future__ import annotations
 
-from maglevkit.control import LAWS
 from maglevkit.control.base import Controller
+from maglevkit.control.laws import LAWS
 from maglevkit.errors import MaglevError
 
 #: Between two ``name=value`` pairs.

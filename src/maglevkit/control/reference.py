@@ -19,7 +19,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import control
 import numpy as np
 from numba import njit
 from scipy.linalg import expm
@@ -66,15 +65,6 @@ def coefficients(omega_n: Any, zeta: Any) -> tuple[np.ndarray, np.ndarray, np.nd
     wn, z = np.broadcast_arrays(wn, z)
     a_m1 = wn**2
     return a_m1, 2.0 * z * wn, a_m1.copy()
-
-
-def statespace(omega_n: float = PAPER_OMEGA_N, zeta: float = PAPER_ZETA) -> control.StateSpace:
-    """The continuous reference model as a python-control system.
-
-    States ``[x_m (m), v_m (m/s)]``, input ``r`` (m), output ``x_m`` (m).
-    """
-    a_m1, a_m2, b_m = (float(c[0]) for c in coefficients(omega_n, zeta))
-    return control.ss([[0.0, 1.0], [-a_m1, -a_m2]], [[0.0], [b_m]], [[1.0, 0.0]], [[0.0]])
 
 
 def zoh(a_m1: float, a_m2: float, b_m: float, sample_time: float) -> tuple[np.ndarray, np.ndarray]:

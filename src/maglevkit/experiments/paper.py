@@ -25,98 +25,38 @@ band, the force impulse) are fields of :class:`Plan` with documented defaults; s
 from __future__ import annotations
 
 import functools
-import os
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import control
 import numpy as np
 
-from maglevkit.control import alternatives
-from maglevkit.control.design import Specs, rig_design
+from maglevkit.control import alternatives, designed
+from maglevkit.control.design import rig_design
+from maglevkit.control.specs import Specs
 from maglevkit.errors import MaglevError
 from maglevkit.experiments import claims as C
 from maglevkit.experiments import section2
+from maglevkit.experiments.catalog import (
+    ALL_CONTROLLERS,
+    ALTERNATIVES,
+    CHOICES,
+    LABELS,
+    TDC_READINGS,
+    TDC_VARIANTS,
+)
 from maglevkit.experiments.claims import (
     Load,
     OperatingRange,
     Recovery,
     operating_range,
 )
+from maglevkit.experiments.single import step_time
 from maglevkit.memory import BUDGET_MB
-from maglevkit.plant import Rig
 from maglevkit.plant.rigmap import RigMap
 from maglevkit.sim import Save, Scenario, simulate
 from maglevkit.units import MM
 from maglevkit.validate import in_range, positive
-
-#: The controllers of section 4, in report order; the claims are judged on these.
-CONTROLLERS: tuple[str, ...] = ("pd", "mpd", "tdc")
-
-#: The TDC variants of :func:`maglevkit.control.design.default_controllers`: the paper's
-#: (its acceleration estimate is the reference model's acceleration at the observer's
-#: state, eq. 20 as printed), and two alternative estimates the control layer offers, the
-#: rate of the observer's velocity estimate and a filtered finite difference of y.
-TDC_VARIANTS: tuple[str, ...] = ("tdc", "tdc-obs-rate", "tdc-fd")
-
-#: Every controller the experiments run: section 4's, and the alternative TDCs, shown
-#: beside the paper's TDC for comparison.
-ALL_CONTROLLERS: tuple[str, ...] = (*CONTROLLERS, *TDC_VARIANTS[1:])
-
-#: The laws the paper's introduction names besides its own (:mod:`maglevkit.control
-#: .alternatives`), designed on demand (:func:`controller_named`).
-ALTERNATIVES: tuple[str, ...] = (
-    "pid", "gain-scheduled", "feedback-linearization", "sliding-mode", "lqg",
-)
-
-#: Every controller a user can name: the paper's, its TDC variants and the alternatives.
-CHOICES: tuple[str, ...] = (*ALL_CONTROLLERS, *ALTERNATIVES)
-
-#: The two readings of eq. (20) the TDC claims are judged under, side by side: the
-#: controller that implements each, and its name in the report (``paper/NOTES.md``).
-TDC_READINGS: dict[str, str] = {
-    "tdc": "literal eq. (20)",
-    "tdc-obs-rate": "1 kHz difference of x̂_b",
-}
-
-#: The TDC variants judged only in the report's appendix.
-APPENDIX_TDCS: tuple[str, ...] = tuple(v for v in TDC_VARIANTS if v not in TDC_READINGS)
-
-#: How the report names them.
-LABELS: dict[str, str] = {
-    "pd": "PD",
-    "mpd": "modified PD",
-    "tdc": "TDC (literal eq. 20)",
-    "tdc-obs-rate": "TDC (x̂_b difference)",
-    "tdc-fd": "TDC (finite difference)",
-    "pid": "PID",
-    "gain-scheduled": "gain scheduling",
-    "feedback-linearization": "feedback linearization",
-    "sliding-mode": "sliding mode",
-    "lqg": "LQG",
-}
-
-
-def load_rig(path: str | os.PathLike | None = None):
-    """The paper's rig, or one read from a TOML file.
-
-    Parameters
-    ----------
-    path : path-like, optional
-        A rig file (``maglev rig`` prints the default one). ``None``: ``Rig.paper()``.
-
-    Returns
-    -------
-    Rig
-
-    Raises
-    ------
-    MaglevError
-        For an unknown or missing key, or a bad value, in the file.
-    FileNotFoundError
-        When the file does not exist.
-    """
-    return Rig.paper() if path is None else Rig.from_toml(path)
 
 
 def design(rig, specs=None, fixed=()):
@@ -151,7 +91,8 @@ def controllers(rig, specs=None, fixed=()) -> dict[str, Any]:
     Without ``fixed``, the same controllers as
     :func:`maglevkit.control.design.default_controllers`.
     """
-    out = _design(rig, _specs(specs)).controllers()
+    out = dict(designed.kept(rig, None, _specs(specs), lambda: _design(rig, _specs(specs))
+                             .controllers()))
     out.update({c.name: c.copy() for c in fixed})
     return out
 
@@ -450,49 +391,6 @@ def run(rig, name: str, scenario, every: int = 1, specs=None, design_rig=None,
     designed = controller_named(rig if design_rig is None else design_rig, name, specs, fixed)
     return simulate(rig, designed, scenario, save=Save(every=every), nominal=design_rig,
                     memory_budget=memory_budget)
-
-
-def single_run(
-    rig,
-    name: str,
-    setpoint: float,
-    duration: float,
-    *,
-    spikes=(),
-    force_impulses=(),
-    mass_steps=(),
-    seed: int = 0,
-    specs=None,
-    controller=None,
-    design_rig=None,
-    memory_budget: float = BUDGET_MB,
-):
-    """One run of controller ``name``: a step to ``setpoint`` m at the control start.
-
-    ``spikes`` ((time s, m), ...), ``force_impulses`` ((time s, N s), ...) and
-    ``mass_steps`` ((time s, kg), ...) as in :class:`maglevkit.sim.Scenario`; ``seed``
-    seeds the sensor noise; ``specs`` (default ``Specs()``) designs the controller on
-    ``design_rig`` (default ``rig``; see :func:`run`). ``controller``, if given, is run
-    instead of the designed ``name`` (e.g. an exported C controller), set up on
-    ``design_rig`` likewise. ``memory_budget`` MB as in
-    :func:`maglevkit.sim.simulate`. Returns a one-run Trajectory.
-    """
-    sc = Scenario(
-        duration=duration,
-        setpoint=setpoint,
-        spikes=tuple(spikes),
-        force_impulses=tuple(force_impulses),
-        mass_steps=tuple(mass_steps),
-        seed=seed,
-    )
-    if controller is not None:
-        return simulate(rig, controller, sc, nominal=design_rig, memory_budget=memory_budget)
-    return run(rig, name, sc, specs=specs, design_rig=design_rig, memory_budget=memory_budget)
-
-
-def step_time(rig) -> float:
-    """When the set-point step happens: the rig's control start, s."""
-    return float(rig.control_start)
 
 
 @dataclass(frozen=True)

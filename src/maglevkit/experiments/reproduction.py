@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 
 from maglevkit.experiments import sensitivity, signals
+from maglevkit.experiments.catalog import APPENDIX_TDCS, load_rig
 from maglevkit.experiments.claims import force_theory_vs_exp
 from maglevkit.experiments.paper import (
     ALL_CONTROLLERS,
-    APPENDIX_TDCS,
     EVENT_CONTROLLERS,
     LABELS,
     TDC_READINGS,
@@ -28,7 +28,6 @@ from maglevkit.experiments.paper import (
     Sweep,
     controllers,
     events,
-    load_rig,
     readings_summary,
     section2_data,
     simulated_claims,
@@ -64,7 +63,7 @@ class Reproduction:
         In :data:`~maglevkit.experiments.claims.CLAIM_IDS` order; each TDC claim once per
         reading of eq. (20) (:data:`~maglevkit.experiments.paper.TDC_READINGS`).
     alternatives : dict of str to tuple of Claim
-        Per appendix TDC of :data:`~maglevkit.experiments.paper.APPENDIX_TDCS`:
+        Per appendix TDC of :data:`~maglevkit.experiments.catalog.APPENDIX_TDCS`:
         :func:`~maglevkit.experiments.paper.tdc_claims` judged on it.
     readings : dict
         :func:`~maglevkit.experiments.paper.readings_summary`: per reading whether it is

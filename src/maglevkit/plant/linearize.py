@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
 
-import control
 import numpy as np
 
 from maglevkit import validate
@@ -38,14 +36,6 @@ class Linearization:
     K_z: float
     a: float
     b: float
-
-    @cached_property
-    def statespace(self):
-        """python-control ``StateSpace``: states [dz, dz/dt], input di (A), output dz (m)."""
-        return control.ss(
-            [[0.0, 1.0], [self.a, 0.0]], [[0.0], [self.b]], [[1.0, 0.0]], [[0.0]],
-            inputs=["di"], outputs=["dz"], states=["dz", "dz_dot"],
-        )
 
     @property
     def poles(self) -> np.ndarray:

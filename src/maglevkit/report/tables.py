@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from maglevkit.control.design import MARGIN_FLOOR
+from maglevkit.control.specs import MARGIN_FLOOR
 from maglevkit.experiments.claims import outcome_words
 from maglevkit.plant.params import active_leaves
 from maglevkit.report.html import Table

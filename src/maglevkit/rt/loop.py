@@ -154,7 +154,7 @@ class RunLog:
     controller : str
         The controller's name (``"pd"``, ``"tdc-obs-rate"``, ...), or ``""``.
     controller_law : str
-        Its law, a key of :data:`maglevkit.control.LAWS`, or ``""`` (a C export).
+        Its law, a key of :data:`maglevkit.control.laws.LAWS`, or ``""`` (a C export).
     controller_params : str
         Its parameters, :func:`maglevkit.control.params_text.params_text`, or ``""``.
     """
