@@ -33,13 +33,11 @@ GENERATED := $(GEN)/maglev_controller.c $(GEN)/maglev_controller.h $(GEN)/maglev
 WARN := -std=c99 -Wall -Wextra -Werror -pedantic -ffp-contract=off
 INC := -Icore -I$(GEN)
 
-# AVR_IO=onchip: the on-chip 10-bit A/D and 8-bit PWM out instead of the SPI converters
-# (the rig file must then say adc.bits = 10 and dac.bits = 8).
-AVR_IO ?= spi
+# The AVR board takes the converters the rig file names (avr/board.c): adc.bits = 10 the
+# on-chip A/D, 12 the SPI one; dac.bits = 8 PWM on D6, 12 the SPI D/A.
 AVR_CC := avr-gcc
 AVR_FLAGS := -mmcu=atmega328p -DF_CPU=16000000UL -DFW_BOARD=1 -O2 -ffunction-sections \
-	-fdata-sections -Wl,--gc-sections \
-	$(if $(filter onchip,$(AVR_IO)),-DMAGLEV_ADC_INTERNAL -DMAGLEV_DAC_PWM)
+	-fdata-sections -Wl,--gc-sections
 ARM_CC := arm-none-eabi-gcc
 ARM_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DFW_BOARD=2 -O2 \
 	-ffunction-sections -fdata-sections -nostartfiles -Wl,--gc-sections \

@@ -1,18 +1,26 @@
 /*
  * board.c: the ATmega328P board layer (Arduino Uno / Nano class, 16 MHz).
  *
- *   Timer1 in fast PWM mode 14 (TOP = ICR1, no prescaler) makes the 1 kHz sample grid in
- *   hardware: at the start of each period its inverted compare outputs pull the SPI A/D's
- *   chip select (OC1A, D9: an MCP3201-class 12-bit A/D samples on this edge) and the D/A's
- *   LDAC (OC1B, D10: an MCP4921-class 12-bit D/A's output takes its input register) low.
- *   So the reading is sampled, and the command computed one period earlier reaches the
- *   amplifier, at the same cycle of every period, whatever the interrupt latency: a
- *   computation delay of exactly one sample (the rig file's delay_samples = 1).
- *   The overflow interrupt then reads the A/D, calls fw_tick() and loads the D/A's input
- *   register (chip select D8). D5 is high while it runs (a scope, or the emulator,
- *   measures it). A safety stop makes LDAC transparent and loads 0 A at once.
- *   MAGLEV_ADC_INTERNAL: the on-chip 10-bit A/D on A0, started by the same timer event;
- *   MAGLEV_DAC_PWM: 8-bit PWM on D6 (OC0A), set first thing in the interrupt.
+ *   Timer1 in fast PWM mode 14 (TOP = ICR1) makes the sample grid in hardware, one period
+ *   of MR_TIMER1_TICKS ticks of MR_TIMER1_PRESCALER cycles (maglev_rig.h, from the rig
+ *   file's sample_time: maglevkit.firmware.period). At the start of each period its
+ *   inverted compare outputs pull the SPI A/D's chip select (OC1A, D9: an MCP3201-class
+ *   12-bit A/D samples on this edge) and the D/A's LDAC (OC1B, D10: an MCP4921-class 12-bit
+ *   D/A's output takes its input register) low. The overflow interrupt then reads the A/D,
+ *   calls fw_tick() and loads the D/A's input register (chip select D8). D5 is high while
+ *   it runs (a scope, or the emulator, measures it). The output mode is the rig file's
+ *   delay_samples (MR_DELAY_SAMPLES):
+ *     1: the command computed one period earlier reaches the amplifier at the same cycle
+ *        of every period, whatever the interrupt latency: a computation delay of exactly
+ *        one sample;
+ *     0: LDAC is held low, so each command reaches the amplifier as soon as it is loaded,
+ *        the tick's time after the reading (as an Arduino sketch that reads, computes and
+ *        writes in one go).
+ *   A safety stop makes LDAC transparent and loads 0 A at once.
+ *   The converters follow the rig file's bits: adc.bits = 10 (MAGLEV_ADC_INTERNAL), the
+ *   on-chip A/D on A0, started by Timer1's overflow, on AVcc for a 5 V span, the internal
+ *   1.1 V for 1.1 V, else on AREF (MR_ADC_VREF_MV); dac.bits = 8 (MAGLEV_DAC_PWM), 8-bit
+ *   PWM on D6 (OC0A), set first thing in the interrupt (delay 1) or at once (delay 0).
  *   USART0 at 1 Mbaud (U2X, UBRR 1: exact at 16 MHz), interrupt-driven ring buffers.
  *   The hardware watchdog (15 ms) is kicked by the main loop only when the tick has run
  *   since the last kick, so a stuck interrupt or a stuck loop both reset the board, and a
@@ -27,8 +35,28 @@
 #include "fw.h"
 #include "maglev_rig.h"
 
-#define F_TIMER 16000000UL           /* Hz: the CPU clock, Timer1 unprescaled */
-#define TICKS_PER_SAMPLE ((uint16_t)(F_TIMER / 1000UL)) /* cycles per 1 ms period */
+#if MR_TIMER1_PRESCALER == 1
+#define TIMER1_CS _BV(CS10)
+#elif MR_TIMER1_PRESCALER == 8
+#define TIMER1_CS _BV(CS11)
+#elif MR_TIMER1_PRESCALER == 64
+#define TIMER1_CS (_BV(CS11) | _BV(CS10))
+#elif MR_TIMER1_PRESCALER == 256
+#define TIMER1_CS _BV(CS12)
+#elif MR_TIMER1_PRESCALER == 1024
+#define TIMER1_CS (_BV(CS12) | _BV(CS10))
+#else
+#error "MR_TIMER1_PRESCALER must be 1, 8, 64, 256 or 1024"
+#endif
+#define TIMER1_TICKS_OF(cycles) (((cycles) + MR_TIMER1_PRESCALER - 1u) / MR_TIMER1_PRESCALER)
+/* CPU cycles since the period's start (16 bits, as fw_note_cycles counts them) */
+#if MR_TIMER1_PRESCALER == 1
+#define ELAPSED_CYCLES() TCNT1
+#else
+#define ELAPSED_CYCLES()                                                                   \
+    (TCNT1 >= 65536UL / MR_TIMER1_PRESCALER ? 0xFFFFu                                      \
+                                             : (uint16_t)(TCNT1 * MR_TIMER1_PRESCALER))
+#endif
 
 #define PIN_TIMING _BV(PD5) /* D5: high during the tick */
 #define PIN_DAC_CS _BV(PB0) /* D8: SPI D/A chip select, active low */
@@ -39,23 +67,30 @@
 
 #define MCP4921_CONFIG 0x30u /* D/A control bits: unbuffered, gain 1x, output on */
 #define ADC_CS_CYCLES 800u   /* the A/D's chip select stays low 50 us: the read's window */
-#define LDAC_CYCLES 16u      /* LDAC low 1 us (the MCP4921 needs 100 ns) */
+#define LDAC_CYCLES 16u      /* LDAC low 1 us (the MCP4921 needs 100 ns), at least a tick */
 #define COM1B_BITS (_BV(COM1B1) | _BV(COM1B0))
 
 #define TX_SIZE 256u /* bytes; a power of two */
 #define RX_SIZE 64u
 
-#if defined(MAGLEV_ADC_INTERNAL) && MR_ADC_BITS != 10
-#error "the on-chip A/D has 10 bits: give the rig file adc.bits = 10"
+#if MR_ADC_BITS == 10
+#define MAGLEV_ADC_INTERNAL
+#elif MR_ADC_BITS != 12
+#error "the board's A/D has 12 bits (SPI) or 10 (on-chip): give the rig file adc.bits = 12 or 10"
 #endif
-#if !defined(MAGLEV_ADC_INTERNAL) && MR_ADC_BITS != 12
-#error "the SPI A/D has 12 bits: give the rig file adc.bits = 12"
+#if MR_DAC_BITS == 8
+#define MAGLEV_DAC_PWM
+#elif MR_DAC_BITS != 12
+#error "the board's D/A has 12 bits (SPI) or 8 (PWM): give the rig file dac.bits = 12 or 8"
 #endif
-#if defined(MAGLEV_DAC_PWM) && MR_DAC_BITS != 8
-#error "the PWM output has 8 bits: give the rig file dac.bits = 8"
+#ifdef MAGLEV_ADC_INTERNAL
+#if MR_ADC_VREF_MV == 5000
+#define ADC_REFS _BV(REFS0) /* AVcc */
+#elif MR_ADC_VREF_MV == 1100
+#define ADC_REFS (_BV(REFS1) | _BV(REFS0)) /* the internal 1.1 V */
+#else
+#define ADC_REFS 0u /* AREF, wired to the rig's reference */
 #endif
-#if !defined(MAGLEV_DAC_PWM) && MR_DAC_BITS != 12
-#error "the SPI D/A has 12 bits: give the rig file dac.bits = 12"
 #endif
 
 static fw_state fw;
@@ -94,11 +129,15 @@ static uint16_t read_adc(void)
 #endif
 }
 
-/* Load the D/A's input register; its output follows at the next period's start. */
+/* Load the D/A's input register; its output follows at the next period's start (delay 1)
+ * or at once (delay 0, or after a stop: LDAC low). */
 static void load_dac(uint16_t code)
 {
 #ifdef MAGLEV_DAC_PWM
     pwm_next = (uint8_t)code;
+#if MR_DELAY_SAMPLES == 0
+    OCR0A = pwm_next;
+#endif
 #else
     PORTB &= (uint8_t)~PIN_DAC_CS;
     spi((uint8_t)(MCP4921_CONFIG | (code >> 8)));
@@ -122,7 +161,7 @@ static void ldac_from_timer(uint8_t on)
 
 ISR(TIMER1_OVF_vect)
 {
-#ifdef MAGLEV_DAC_PWM
+#if defined(MAGLEV_DAC_PWM) && MR_DELAY_SAMPLES == 1
     OCR0A = pwm_next;
 #endif
     ticked = 1;
@@ -132,7 +171,9 @@ ISR(TIMER1_OVF_vect)
     }
     if (!was_running) {
         was_running = 1;
+#if MR_DELAY_SAMPLES == 1
         ldac_from_timer(1);
+#endif
     }
     PORTD |= PIN_TIMING;
     const uint16_t code = read_adc();
@@ -152,7 +193,7 @@ ISR(TIMER1_OVF_vect)
         ldac_from_timer(0); /* a stop: 0 A now, not at the next period */
     }
     load_dac(dac);
-    fw_note_cycles(&fw, TCNT1);
+    fw_note_cycles(&fw, ELAPSED_CYCLES());
     late_next = (TIFR1 & _BV(TOV1)) ? 1u : 0u; /* the next period began during this one */
     PORTD &= (uint8_t)~PIN_TIMING;
 }
@@ -217,7 +258,7 @@ static void setup(void)
     SPCR = _BV(SPE) | _BV(MSTR); /* mode 0, f/4 */
     SPSR = _BV(SPI2X);           /* f/2 = 8 MHz */
 #ifdef MAGLEV_ADC_INTERNAL
-    ADMUX = _BV(REFS0);                                       /* AVcc, channel 0 (A0) */
+    ADMUX = ADC_REFS;                                         /* channel 0 (A0) */
     ADCSRB = _BV(ADTS2) | _BV(ADTS1);                          /* start on Timer1 overflow */
     ADCSRA = _BV(ADEN) | _BV(ADATE) | _BV(ADPS2) | _BV(ADPS0); /* f/32: 26 us a conversion */
 #endif
@@ -234,11 +275,11 @@ static void setup(void)
     UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
     UCSR0C = _BV(UCSZ01) | _BV(UCSZ00); /* 8N1 */
 #endif
-    ICR1 = TICKS_PER_SAMPLE - 1u;
-    OCR1A = ADC_CS_CYCLES - 1u;
-    OCR1B = LDAC_CYCLES - 1u;
+    ICR1 = MR_TIMER1_TICKS - 1u;
+    OCR1A = TIMER1_TICKS_OF(ADC_CS_CYCLES) - 1u;
+    OCR1B = TIMER1_TICKS_OF(LDAC_CYCLES) - 1u;
     TCCR1A = _BV(COM1A1) | _BV(COM1A0) | _BV(WGM11); /* OC1A: low from BOTTOM to OCR1A */
-    TCCR1B = _BV(WGM13) | _BV(WGM12) | _BV(CS10);    /* fast PWM, TOP = ICR1, f/1 */
+    TCCR1B = _BV(WGM13) | _BV(WGM12) | TIMER1_CS;    /* fast PWM, TOP = ICR1 */
     TIMSK1 = _BV(TOIE1);
 }
 

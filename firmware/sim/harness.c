@@ -3,7 +3,7 @@
  * runs the plant (maglevkit.firmware.pil). Cycle-accurate; emulated time stops while the
  * host computes the next reading, so a run is deterministic.
  *
- *   maglev-sim FIRMWARE.elf
+ *   maglev-sim FIRMWARE.elf [AREF_MV]
  *
  * The chip (atmega328p) and its clock (16 MHz) are set here, not by an AVR_MCU section in
  * the ELF (simavr 1.6 misloads initialised data when the ELF names the chip), and the
@@ -12,7 +12,17 @@
  * D/A's LDAC (its output follows its input register on LDAC's falling edge, or at the
  * chip select's rising edge while LDAC is low); USART0 is bridged to the host. The
  * timer-driven pins are watched as Timer1's compare outputs; LDAC as a port pin too while
- * the firmware drives it itself (COM1B off, after a stop).
+ * the firmware drives it itself (COM1B off: after a stop, or all along in the board's
+ * no-delay mode, where LDAC stays low from reset and the output follows each load).
+ *
+ * The on-chip A/D (a 10-bit rig, MAGLEV_ADC_INTERNAL): the board's Timer1 overflow starts
+ * its conversion (auto trigger), which simavr 1.6 does not model ("unimplemented auto
+ * trigger mode"), so the harness raises the A/D's trigger itself at the period's start,
+ * OC1A's falling edge, the sampling instant of either A/D, with the code's millivolts on
+ * ADC0. simavr converts millivolts to floor(mv 1023 / vref) (not the silicon's 1024
+ * steps), so the harness feeds ceil(code vref / 1023) mV, whose conversion is the code the
+ * host's A/D model gave (exact for a reference of at least 1023 mV). AREF_MV is the
+ * voltage on AREF (default 5000; a 10-bit rig's adc.v_max); AVcc is the Uno's 5 V.
  *
  * SPI timing: simavr 1.6 clocks every master SPI byte out in a fixed 100 us, whatever the
  * clock divider (fixed upstream after 1.6). The harness times each byte itself from
@@ -37,6 +47,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "avr_adc.h"
 #include "avr_ioport.h"
 #include "avr_spi.h"
 #include "avr_timer.h"
@@ -56,16 +67,21 @@
 #define SPDR_ADDR 0x4Eu
 #define TCCR1A_ADDR 0x80u
 #define COM1B_MASK 0x30u
+#define ADMUX_ADDR 0x7Cu
+#define AVCC_MV 5000u
+#define ADC_TOP 1023u /* simavr's full-scale code */
 
 static avr_t *avr;
 static avr_irq_t *spi_in;
 static avr_irq_t *uart_in;
+static avr_irq_t *adc_irq; /* the on-chip A/D's inputs */
+static uint32_t aref_mv = AVCC_MV;
 static uint8_t adc_selected, dac_selected;
 static uint16_t adc_code;   /* the code the SPI A/D shifts out */
 static uint8_t spi_count;   /* bytes clocked since the chip select fell */
 static uint16_t dac_word;
 static uint16_t dac_input; /* the D/A's input register */
-static uint8_t ldac_low;
+static uint8_t ldac_low = 1; /* the pin is low from reset */
 static uint8_t queue[QUEUE_SIZE];
 static uint32_t q_head, q_tail;
 static uint8_t xon = 1;
@@ -115,6 +131,10 @@ static void on_adc_cs(avr_irq_t *irq, uint32_t value, void *param)
         }
         get(&adc_code, sizeof adc_code);
         spi_count = 0;
+        const uint8_t refs = avr->data[ADMUX_ADDR] >> 6; /* REFS: 0 AREF, 1 AVcc, 3 1.1 V */
+        const uint32_t vref = refs == 0u ? aref_mv : (refs == 3u ? 1100u : AVCC_MV);
+        avr_raise_irq(adc_irq + ADC_IRQ_ADC0, (adc_code * vref + ADC_TOP - 1u) / ADC_TOP);
+        avr_raise_irq(adc_irq + ADC_IRQ_IN_TRIGGER, 1); /* no effect unless auto-triggered */
     }
     adc_selected = !value;
 }
@@ -235,9 +255,16 @@ static void watch(char port, int pin, avr_irq_notify_t fn)
 
 int main(int argc, char **argv)
 {
-    if (argc != 2) {
-        fprintf(stderr, "usage: maglev-sim FIRMWARE.elf\n");
+    if (argc != 2 && argc != 3) {
+        fprintf(stderr, "usage: maglev-sim FIRMWARE.elf [AREF_MV]\n");
         return 2;
+    }
+    if (argc == 3) {
+        aref_mv = (uint32_t)strtoul(argv[2], NULL, 10);
+        if (aref_mv < ADC_TOP || aref_mv > AVCC_MV) {
+            fprintf(stderr, "maglev-sim: AREF_MV must be from 1023 to 5000\n");
+            return 2;
+        }
     }
     records = fdopen(dup(STDOUT_FILENO), "wb");
     if (!records || dup2(STDERR_FILENO, STDOUT_FILENO) < 0) { /* simavr prints to stdout */
@@ -261,6 +288,8 @@ int main(int argc, char **argv)
     avr_load_firmware(avr, &fw);
     avr->frequency = F_CPU_HZ;
     avr->sleep = no_sleep;
+    avr->vcc = avr->avcc = AVCC_MV;
+    avr->aref = aref_mv;
 
     uint32_t flags = 0;
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
@@ -275,6 +304,7 @@ int main(int argc, char **argv)
                             on_xoff, NULL);
     spi_in = avr_io_getirq(avr, AVR_IOCTL_SPI_GETIRQ(0), SPI_IRQ_INPUT);
     avr_register_io_write(avr, SPDR_ADDR, on_spdr_write, NULL);
+    adc_irq = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
     adc_selected = dac_selected = 0;
     watch('B', PIN_DAC_CS, on_dac_cs);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), PIN_LDAC), on_ldac,

@@ -3,13 +3,15 @@
  * 16 MHz internal oscillator (no PLL: the FPU leaves ample headroom at 16 MHz, and every
  * peripheral clock below is then exact).
  *
- *   TIM2 makes the 1 kHz sample grid in hardware: its update event (TRGO) starts the
- *   on-chip 12-bit ADC1 on PA0 and moves the on-chip 12-bit DAC's holding register to its
- *   output on PA4. So the reading is sampled, and the command computed one period earlier
- *   reaches the amplifier, at the same instant of every period: one sample of
- *   computation delay, as on the ATmega328P board (the rig file's delay_samples = 1).
- *   The ADC's end-of-conversion interrupt runs the tick: fw_tick, then the DAC's holding
- *   register. A safety stop writes 0 A to the DAC at once (software trigger).
+ *   TIM2 makes the sample grid in hardware, MR_PERIOD_CYCLES cycles a period (maglev_rig.h,
+ *   from the rig file's sample_time): its update event (TRGO) starts the on-chip 12-bit
+ *   ADC1 on PA0. The ADC's end-of-conversion interrupt runs the tick: fw_tick, then the
+ *   on-chip 12-bit DAC's holding register (PA4). The output mode is the rig file's
+ *   delay_samples (MR_DELAY_SAMPLES), as on the ATmega328P board: 1, the same TRGO moves
+ *   the holding register to the output, so the command computed one period earlier
+ *   reaches the amplifier at the same instant of every period (one sample of computation
+ *   delay); 0, a software trigger moves it at once, the tick's time after the reading.
+ *   A safety stop writes 0 A to the DAC at once (software trigger).
  *   USART2 (PA2 TX, PA3 RX) at 1 Mbaud is the host link: received bytes by interrupt into
  *   a ring, frames sent from the main loop. The independent watchdog (15 ms) is kicked by
  *   the main loop only when the tick has run since the last kick.
@@ -34,7 +36,6 @@
 #define REG(addr) (*(volatile uint32_t *)(addr))
 
 #define F_CPU_HZ 16000000u /* the internal oscillator, HSI */
-#define PERIOD_CYCLES (F_CPU_HZ / 1000u)
 
 /* RCC */
 #define RCC_AHB1ENR REG(0x40023830u)
@@ -72,6 +73,11 @@
 #define DAC_CR_TEN1 (1u << 2)
 #define DAC_CR_TSEL1_TIM2_TRGO (4u << 3)
 #define DAC_CR_TSEL1_SOFTWARE (7u << 3)
+#if MR_DELAY_SAMPLES == 1
+#define DAC_CR_RUN (DAC_CR_EN1 | DAC_CR_TEN1 | DAC_CR_TSEL1_TIM2_TRGO) /* out at the next TRGO */
+#else
+#define DAC_CR_RUN (DAC_CR_EN1 | DAC_CR_TEN1 | DAC_CR_TSEL1_SOFTWARE) /* out when triggered */
+#endif
 /* USART1, USART2 */
 #define USART1_BASE 0x40011000u
 #define USART2_BASE 0x40004400u
@@ -164,11 +170,15 @@ void ADC_IRQHandler(void)
     }
     const uint16_t dac = tick(code);
     DAC_DHR12R1 = dac;
+#if MR_DELAY_SAMPLES == 0
+    DAC_SWTRIGR = 1u; /* the command out now */
+#else
     if (!fw.running) { /* a stop: 0 A now, not at the next period */
         DAC_CR = DAC_CR_EN1 | DAC_CR_TEN1 | DAC_CR_TSEL1_SOFTWARE;
         DAC_SWTRIGR = 1u;
-        DAC_CR = DAC_CR_EN1 | DAC_CR_TEN1 | DAC_CR_TSEL1_TIM2_TRGO;
+        DAC_CR = DAC_CR_RUN;
     }
+#endif
     late_next = (TIM2_SR & TIM_SR_UIF) ? 1u : 0u; /* the next period began meanwhile */
 }
 #endif
@@ -204,7 +214,7 @@ static void setup(void)
     DAC_CR = DAC_CR_EN1 | DAC_CR_TEN1 | DAC_CR_TSEL1_SOFTWARE;
     DAC_DHR12R1 = fw_dac_code(0.0f);
     DAC_SWTRIGR = 1u; /* 0 A first */
-    DAC_CR = DAC_CR_EN1 | DAC_CR_TEN1 | DAC_CR_TSEL1_TIM2_TRGO;
+    DAC_CR = DAC_CR_RUN;
     USART_BRR(USART2_BASE) = USART_BRR_1MBAUD;
     USART_CR1(USART2_BASE) = USART_CR1_ON;
     SYST_RVR = 0x00FFFFFFu;
@@ -219,7 +229,7 @@ static void setup(void)
     ADC1_CR1 = ADC_CR1_EOCIE;
     ADC1_CR2 = ADC_CR2_ADON | ADC_CR2_EXTSEL_TIM2_TRGO | ADC_CR2_EXTEN_RISING;
     TIM2_PSC = 0u;
-    TIM2_ARR = PERIOD_CYCLES - 1u;
+    TIM2_ARR = MR_PERIOD_CYCLES - 1u;
     TIM2_CR2 = TIM_CR2_MMS_UPDATE;
     TIM2_CR1 = 1u; /* count */
     NVIC_ISER0 = 1u << IRQ_ADC;

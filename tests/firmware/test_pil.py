@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 from firmware_helpers import needs
 
+from maglevkit.firmware.agreement import code_bound
 from maglevkit.firmware.emulator import F_CPU
-from maglevkit.firmware.pil import code_bound, pil
+from maglevkit.firmware.pil import pil
 
 pytestmark = needs("avr", "harness")
 

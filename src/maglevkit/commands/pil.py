@@ -24,7 +24,8 @@ def add_parser(subparsers) -> None:
         description="Processor in the loop: build the ATmega328P firmware with the exported "
         "controller, run it in simavr (cycle-accurate) in lockstep with the plant for a "
         "set-point step, and compare the true position with the SIL run of the same C. "
-        "Prints the largest difference, the bound (one A/D code of position), the cycles "
+        "Prints the largest difference, the bound (one A/D code of position, more for a "
+        "compensated rig or the no-delay mode: docs/firmware.md), the cycles "
         "per update measured by the emulator (us at 16 MHz) and the overruns.",
     )
     add_board_options(p)
@@ -73,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         )
         print(
             f"largest |z_PIL - z_SIL|: {out['max_abs_dz_m'] * 1e6:.3f} um "
-            f"(bound: one A/D code, {out['bound_m'] * 1e6:.3f} um)"
+            f"(bound: {out['bound_m'] * 1e6:.3f} um)"
         )
         print(
             f"cycles per update: min {c['min']}, mean {c['mean']:.0f}, max {c['max']} "

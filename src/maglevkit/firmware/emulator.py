@@ -3,9 +3,17 @@
 :class:`Emulator` runs the harness ``maglev-sim`` as a subprocess and speaks its record
 protocol (``firmware/sim/harness.c``): the harness stops the emulated clock at every A/D
 sample and waits for the code, and reports every D/A latch, timing-pin edge and UART byte
-with the cycle it happened at. :func:`lockstep` closes the loop with the plant:
+with the cycle it happened at. :class:`PlantBridge` closes the loop with the plant:
 :class:`~maglevkit.rt.io.SimulatedIO` on a clock that reads the emulator's cycle counter,
 so the plant integrates exactly the emulated time between the converters' events.
+
+The timing model: the plant is sampled at each period's start (the A/D's sampling edge,
+on the timer's grid) and sees each D/A code from the cycle the D/A's output took it. With
+the board's one-sample latch (``delay_samples = 1``) that is the next period's start, as
+in the simulator; in its no-delay mode (``delay_samples = 0``) it is the sample instant
+plus the tick's measured time (A/D read, controller, safety check, D/A load), where the
+simulator applies the command at the instant. PIL keeps that time, as the board has it:
+it is what the processor adds to SIL (docs/firmware.md gives its size).
 """
 
 from __future__ import annotations
@@ -18,13 +26,12 @@ from pathlib import Path
 from typing import Any
 
 from maglevkit.errors import MaglevError
+from maglevkit.firmware.period import F_CPU, board_period
 from maglevkit.plant import kernels
 from maglevkit.rt.io import SimulatedIO
 
-#: The emulated CPU clock, Hz (set in the harness).
-F_CPU = 16_000_000
-#: CPU cycles per sample period of the board's timer (1 kHz).
-PERIOD_CYCLES = F_CPU // 1000
+__all__ = ["F_CPU", "Emulator", "EmulatorClock", "PlantBridge", "aref_mv"]
+
 #: simavr runs its cycle timers between instructions, so a pin edge that the timer drives
 #: in hardware is reported up to one instruction late (a few cycles); on silicon it is on
 #: the timer's cycle. Events this close to a period boundary are put on it.
@@ -59,11 +66,14 @@ class Emulator:
         The ``maglev-sim`` program.
     elf : path-like
         The ATmega328P image.
+    aref_mv : int
+        The voltage on the board's AREF pin, mV (:func:`aref_mv`): the on-chip A/D's
+        reference when the rig's span is neither 5 V nor 1.1 V.
     """
 
-    def __init__(self, harness: str | Path, elf: str | Path) -> None:
+    def __init__(self, harness: str | Path, elf: str | Path, aref_mv: int = 5000) -> None:
         self._proc = subprocess.Popen(
-            [str(harness), str(elf)],
+            [str(harness), str(elf), str(int(aref_mv))],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,  # simavr's own log; failures show as exit statuses
@@ -134,6 +144,13 @@ class Emulator:
                 raise MaglevError(f"the emulator sent an unknown record {kind!r}")
 
 
+def aref_mv(rig: Any) -> int:
+    """The voltage on the board's AREF pin for ``rig``, mV: for the on-chip A/D (a 10-bit
+    rig) its span's top (the MagnetoShield's 3.3 V), the reference it converts against;
+    else the board's 5 V (the SPI A/D has its own)."""
+    return round(float(rig.adc.v_max) * 1e3) if rig.adc.bits == 10 else 5000
+
+
 class PlantBridge:
     """The plant behind the emulated converters: A/D codes out, D/A codes in.
 
@@ -151,6 +168,9 @@ class PlantBridge:
     samples : list of (float, float, int)
         ``(t s, true z m, A/D code)`` at each A/D sample. The board's timer samples every
         period, idle or not; the plant rests on its support, at 0 A, until a run drives it.
+    period : int
+        CPU cycles per sample (:func:`maglevkit.firmware.period.board_period` of the
+        rig's ``sample_time``).
     """
 
     def __init__(self, rig: Any, seed: int = 0) -> None:
@@ -162,16 +182,17 @@ class PlantBridge:
         self._dac_step = (float(ap[kernels.AP.dac_hi]) - self._dac_lo) / float(
             ap[kernels.AP.dac_levels]
         )
+        self.period = board_period(float(rig.sample_time)).cycles
         self.c0: int | None = None
         self.samples: list[tuple[float, float, int]] = []
 
     def _at(self, cycle: int) -> None:
         offset = cycle - self.c0
-        k, phase = divmod(offset, PERIOD_CYCLES)
+        k, phase = divmod(offset, self.period)
         if phase <= GRID_SLACK:
-            offset = k * PERIOD_CYCLES
-        elif phase >= PERIOD_CYCLES - GRID_SLACK:
-            offset = (k + 1) * PERIOD_CYCLES
+            offset = k * self.period
+        elif phase >= self.period - GRID_SLACK:
+            offset = (k + 1) * self.period
         self.clock.t = offset / F_CPU
 
     def adc(self, cycle: int) -> int:

@@ -4,7 +4,8 @@ The A/D and D/A resolutions, the position of each A/D code the safety rules pass
 sensor calibration as a table, widened by the codes the feedthrough compensation can
 move a reading), the compensation in codes per ampere, the D/A code per ampere of the
 amplifier,
-the sample time, the host-loop timeout and the safety limits
+the sample time and the boards' period (:mod:`maglevkit.firmware.period`), the output mode
+(``delay_samples``), the host-loop timeout and the safety limits
 (:func:`maglevkit.rt.safety.limits`, the fields of ``fs_limits`` in ``firmware/core/safety.h``
 in order). Every constant has its unit; the file's head names the rig.
 """
@@ -19,16 +20,14 @@ import numpy as np
 from maglevkit import __version__
 from maglevkit.errors import MaglevError
 from maglevkit.firmware import stop_bands
+from maglevkit.firmware.period import board_period
 from maglevkit.plant import kernels
 from maglevkit.rt import safety
 
-#: The board latches each command at the next period's start: one sample of computation
-#: delay, which the controllers must be designed for (the rig file's ``delay_samples``).
-BOARD_DELAY_SAMPLES = 1
-
-#: s: the boards' sample period. Timer1 (firmware/avr/board.c) and SysTick
-#: (firmware/stm32f4/board.c) tick at 1 kHz, whatever the rig file's ``sample_time``.
-BOARD_SAMPLE_TIME = 1e-3
+#: The boards' output modes, by the rig file's ``delay_samples``: 1, each command is latched
+#: at the next period's start (exactly one sample of computation delay, on the timer's
+#: grid); 0, it is written as soon as it is computed (the tick's time after the reading).
+BOARD_DELAYS = (0, 1)
 
 #: Host-loop mode: periods without a command frame after which the board writes 0 A and
 #: stops (``host_timeout``). 5 ms is 0.2 time constants of the paper rig's open-loop pole
@@ -139,24 +138,28 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
     Raises
     ------
     MaglevError
-        For a rig with an ideal (unquantized) A/D or D/A, a delay other than
-        :data:`BOARD_DELAY_SAMPLES` or a sample time other than :data:`BOARD_SAMPLE_TIME`.
+        For a rig with an ideal (unquantized) A/D or D/A, a delay not in
+        :data:`BOARD_DELAYS`, a sample time the boards' timers cannot make
+        (:func:`maglevkit.firmware.period.board_period`), or a 10-bit (on-chip) A/D whose
+        span does not start at 0 V.
     """
     if not (rig.adc.quantize and rig.dac.quantize):
         raise MaglevError(
             "firmware needs a rig whose A/D and D/A quantize (adc.quantize, dac.quantize = true)"
         )
-    if rig.delay_samples != BOARD_DELAY_SAMPLES:
+    if rig.delay_samples not in BOARD_DELAYS:
         raise MaglevError(
-            f"delay_samples must be {BOARD_DELAY_SAMPLES} for firmware: the board's output "
-            f"follows each reading by one sample (firmware/rigs/paper-board.toml); got "
+            "delay_samples must be 0 (the board writes each command as soon as it is computed) "
+            "or 1 (it latches it at the next period's start) for firmware; got "
             f"{rig.delay_samples}"
         )
-    if not math.isclose(float(rig.sample_time), BOARD_SAMPLE_TIME, rel_tol=1e-9):
+    if rig.adc.bits == 10 and not (rig.adc.v_min == 0.0 and 1.1 <= rig.adc.v_max <= 5.0):
         raise MaglevError(
-            f"sample_time must be {BOARD_SAMPLE_TIME:g} s for firmware: the boards' timers "
-            f"tick at 1 kHz; got {float(rig.sample_time):g} s"
+            "adc.v_min must be 0 V and adc.v_max from 1.1 to 5 V for the board's on-chip 10-bit "
+            "A/D (it reads 0 V to its reference, on AREF, AVcc or the internal 1.1 V); got "
+            f"{rig.adc.v_min:g} to {rig.adc.v_max:g} V"
         )
+    period = board_period(float(rig.sample_time))
     ap = rig.actuator_params()
     lim = safety.limits(rig) if limits is None else limits
     gamma, reach = compensation(rig, lim)
@@ -168,7 +171,16 @@ def rig_header(rig: Any, rig_label: str, limits: safety.Limits | None = None) ->
         fields.append(f"    {text}, /* {name} */")
     defines = [
         ("MR_SAMPLE_TIME", _f(rig.sample_time), "s"),
+        ("MR_PERIOD_CYCLES", f"{period.cycles}u", "CPU cycles (16 MHz) per sample"),
+        ("MR_TIMER1_PRESCALER", f"{period.prescaler}u", "CPU cycles per Timer1 tick (AVR)"),
+        ("MR_TIMER1_TICKS", f"{period.ticks}u", "Timer1 ticks per sample (AVR: ICR1 + 1)"),
+        (
+            "MR_DELAY_SAMPLES",
+            f"{rig.delay_samples}u",
+            "1: the command latched at the next period's start; 0: written at once",
+        ),
         ("MR_ADC_BITS", str(rig.adc.bits), "bits of the A/D"),
+        ("MR_ADC_VREF_MV", f"{round(rig.adc.v_max * 1e3)}u", "mV: the A/D's reference (span top)"),
         ("MR_POSITION_FIRST", f"{first}u", "the first A/D code of the position table"),
         ("MR_POSITION_CODES", f"{len(table)}u", "codes in the position table"),
         *_compensation_defines(gamma),

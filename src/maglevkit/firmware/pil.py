@@ -6,8 +6,10 @@ and compares the true position with the SIL run of the same exported code (compi
 the host, :func:`maglevkit.export.load_c`, in :func:`maglevkit.sim.simulate`, with the
 set-point rounded to the float the wire carries). The two differ only by what the
 processor adds: its float arithmetic (none on the fixed path's controller), its integer
-D/A scaling, and its time (the D/A latches a command some microseconds after the A/D
-sampled, where SIL applies it at once).
+D/A scaling, and its time: in the board's no-delay mode (``delay_samples = 0``) the D/A
+takes each command the tick's time after the A/D sampled, where SIL applies it at once
+(:mod:`maglevkit.firmware.emulator`); with its one-sample latch both apply it at the next
+period's start.
 
 The run: the host says hello, configures onboard mode (the rig's control start, the run's
 samples, the set-point), starts, and reads the telemetry; the board stops itself after
@@ -26,9 +28,9 @@ import numpy as np
 
 from maglevkit.errors import MaglevError
 from maglevkit.export import load_c
+from maglevkit.firmware.agreement import sil_bound
 from maglevkit.firmware.build import build, default_precision
-from maglevkit.firmware.emulator import F_CPU, Emulator, PlantBridge
-from maglevkit.plant import kernels
+from maglevkit.firmware.emulator import F_CPU, Emulator, PlantBridge, aref_mv
 from maglevkit.rt import protocol
 from maglevkit.sim import Scenario, simulate
 from maglevkit.sim.scenario import sample_index
@@ -51,7 +53,9 @@ class PilResult:
     max_abs_dz_m : float
         The largest |z_PIL - z_SIL| of the true position over the run's samples, m.
     bound_m : float
-        One A/D code of position at the set-point, m: the stated bound.
+        The stated bound, m (:func:`maglevkit.firmware.agreement.sil_bound`): one A/D
+        code of position at the set-point, plus what a compensated rig's whole-code
+        compensation and the no-delay mode's tick time can add.
     cycles : numpy.ndarray (k,)
         CPU cycles of each tick of the run, measured by the emulator.
     overruns : int
@@ -100,15 +104,6 @@ class PilResult:
             "overruns": self.overruns,
             "stop_reason": self.stop_reason,
         }
-
-
-def code_bound(rig: Any, setpoint: float) -> float:
-    """One A/D code of calibrated position at ``setpoint`` m, m (the calibration's slope
-    times the A/D step, at the set-point's reading)."""
-    sp = rig.sensor_params()
-    step = (sp[kernels.SP.adc_hi] - sp[kernels.SP.adc_lo]) / sp[kernels.SP.adc_levels]
-    v = float(kernels.sensor_voltage(sp, setpoint, float(rig.equilibrium_current(setpoint))))
-    return abs(float(kernels.calibrate(sp, v + step, 0.0)) - float(kernels.calibrate(sp, v, 0.0)))
 
 
 def answers_as(hello: protocol.Message | None, name: str) -> bool:
@@ -181,7 +176,7 @@ def pil(
         cycles: list[int] = []
         running: list[int] = []  # the A/D samples of ticks that ran: the run's samples
         rise = None
-        with Emulator(products.harness, products.avr_elf) as emu:
+        with Emulator(products.harness, products.avr_elf, aref_mv(rig)) as emu:
 
             def run_to(until: int) -> None:
                 nonlocal rise
@@ -234,11 +229,19 @@ def pil(
             u_pil[m.fields["sample"]] = m.fields["command"]
     z_sil = sil.z[0, : z_pil.size]
     tick_cycles = np.array(cycles[: n + 1], dtype=np.int64)
+    u_sil = sil.u[0, :n]
+    bound = sil_bound(
+        rig,
+        controller,
+        setpoint,
+        tau=float(tick_cycles.max()) / F_CPU,
+        u_sil=u_sil,
+    )
     return PilResult(
         controller=controller.name,
         precision=precision,
         max_abs_dz_m=float(np.max(np.abs(z_pil - z_sil))),
-        bound_m=code_bound(rig, setpoint),
+        bound_m=bound,
         cycles=tick_cycles,
         overruns=int(stats.get("overruns", 0)),
         stop_reason=protocol.FIRMWARE_STOPS.get(stop, str(stop)),
@@ -249,5 +252,5 @@ def pil(
         z_pil=z_pil,
         z_sil=z_sil,
         u_pil=u_pil,
-        u_sil=sil.u[0, :n],
+        u_sil=u_sil,
     )

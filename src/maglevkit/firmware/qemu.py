@@ -5,8 +5,9 @@ cycle-accurate. So the QEMU build of the board (``firmware/stm32f4/board.c``,
 ``MAGLEV_QEMU``) carries the converters on USART1: the host sends each A/D code there and
 gets the D/A code back, and it speaks the protocol on USART2 as with a real board. The
 host (:func:`qemu_run`) is the period grid: it samples the plant, sends the code, applies
-the answer at the next period's start (one sample of delay, as the board's timer does) and
-integrates the plant over one period. The result is checked against the SIL run of the
+the answer at the next period's start (one sample of delay, as the board's timer does; in
+the no-delay mode at the sample instant, QEMU having no cycle time to add) and integrates
+the plant over one period. The result is checked against the SIL run of the
 same export (fixed point for the paper's laws, as the AVR build), as PIL is; what it shows
 is function (the core, the protocol, the arithmetic), never timing.
 """
@@ -24,9 +25,10 @@ import numpy as np
 
 from maglevkit.errors import MaglevError
 from maglevkit.export import load_c
+from maglevkit.firmware.agreement import sil_bound
 from maglevkit.firmware.build import build, default_precision
-from maglevkit.firmware.emulator import PERIOD_CYCLES, PlantBridge
-from maglevkit.firmware.pil import PilResult, answers_as, code_bound
+from maglevkit.firmware.emulator import PlantBridge
+from maglevkit.firmware.pil import PilResult, answers_as
 from maglevkit.rt import protocol
 from maglevkit.sim import Scenario, simulate
 from maglevkit.sim.scenario import sample_index
@@ -197,9 +199,10 @@ def qemu_run(
                 + protocol.encode("start", 2)
             )
             msgs += board.messages(wait=0.2)
+            period, late = bridge.period, int(rig.delay_samples)
             for k in range(n + 1):  # the last tick only stops the run
-                code = bridge.adc(k * PERIOD_CYCLES)
-                bridge.dac((k + 1) * PERIOD_CYCLES, board.exchange(code))
+                code = bridge.adc(k * period)
+                bridge.dac((k + late) * period, board.exchange(code))
                 msgs += board.messages()  # drained each tick: QEMU stalls the guest otherwise
             msgs += board.messages_until(
                 lambda m: m.name == "telemetry" and m.fields["stop_reason"] != 0
@@ -222,7 +225,7 @@ def qemu_run(
         controller=controller.name,
         precision=default_precision(controller),
         max_abs_dz_m=float(np.max(np.abs(z_pil - sil.z[0, :n]))),
-        bound_m=code_bound(rig, setpoint),
+        bound_m=sil_bound(rig, controller, setpoint),
         cycles=np.array([stats.get("cycles_max", 0)]),
         overruns=int(stats.get("overruns", 0)),
         stop_reason=protocol.FIRMWARE_STOPS.get(stop, str(stop)),

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from maglevkit.firmware.build import build
-from maglevkit.firmware.emulator import F_CPU, PERIOD_CYCLES, Emulator, PlantBridge
+from maglevkit.firmware.emulator import F_CPU, Emulator, PlantBridge, aref_mv
 from maglevkit.rt import protocol
 
 #: Cycles before a tick where the emulator pauses for the host: 400 us at 16 MHz, after the
@@ -58,7 +58,7 @@ class VirtualRig:
         self.port = os.ttyname(slave)
         self._slave = slave
         os.set_blocking(self._master, False)
-        self._emu = Emulator(self._products.harness, self._products.avr_elf)
+        self._emu = Emulator(self._products.harness, self._products.avr_elf, aref_mv(rig))
         self._from_host, self._from_board = protocol.Reader(), protocol.Reader()
         self._waiting_for = -1  # the sample whose command the emulator waits for
         self._answered = -1
@@ -92,10 +92,11 @@ class VirtualRig:
             self._waiting_for = -1
             if data:
                 self._emu.send_uart(data)
-            until += PERIOD_CYCLES
+            period = self.bridge.period
+            until += period
             if self.bridge.c0 is not None:  # stop just before a tick: its command is in
-                ticks = -(-(until - self.bridge.c0 - _LEAD) // PERIOD_CYCLES)
-                until = self.bridge.c0 + ticks * PERIOD_CYCLES - _LEAD
+                ticks = -(-(until - self.bridge.c0 - _LEAD) // period)
+                until = self.bridge.c0 + ticks * period - _LEAD
             for kind, cycle, value in self._emu.run(until, self.bridge.adc):
                 if kind == "D":
                     self.bridge.dac(cycle, value)
