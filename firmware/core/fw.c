@@ -106,17 +106,29 @@ uint16_t fw_dac_code(float amps)
     return steps < 0.0f ? 0u : (steps >= top ? (uint16_t)(MR_DAC_LEVELS - 1u) : (uint16_t)steps);
 }
 
-/* Queue one record (the tick); when the queue is full the newest record is dropped, and
- * the host sees the sample missing from the telemetry, except that a record with a stop
- * reason takes the newest one's place: the host always learns why the run ended. */
-static void put_record(fw_state *fw, const fw_record *rec)
+/* Queue the tick's record, written in its slot: when the queue is full the newest record
+ * is dropped, and the host sees the sample missing from the telemetry, except that a
+ * record with a stop reason takes the newest one's place: the host always learns why the
+ * run ended. */
+static void put_record(fw_state *fw, uint8_t type, uint16_t adc_code, float command,
+                       uint16_t dac_code, uint8_t flags, uint8_t stop_reason)
 {
+    uint8_t slot;
     if (fw->record_count < FW_RECORDS) {
-        fw->records[(fw->record_head + fw->record_count) % FW_RECORDS] = *rec;
-        fw->record_count++;
-    } else if (rec->stop_reason != FS_OK) {
-        fw->records[(fw->record_head + FW_RECORDS - 1u) % FW_RECORDS] = *rec;
+        slot = (uint8_t)((fw->record_head + fw->record_count++) % FW_RECORDS);
+    } else if (stop_reason != FS_OK) {
+        slot = (uint8_t)((fw->record_head + FW_RECORDS - 1u) % FW_RECORDS);
+    } else {
+        return;
     }
+    fw_record *rec = &fw->records[slot];
+    rec->type = type;
+    rec->sample = fw->k;
+    rec->adc_code = adc_code;
+    rec->command = command;
+    rec->dac_code = dac_code;
+    rec->flags = flags;
+    rec->stop_reason = stop_reason;
 }
 
 /* a == b for the rules' write and the command: the same bits (the write is the command
@@ -209,10 +221,9 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
     }
     if (fw->n_samples != 0u && fw->k >= fw->n_samples) {
         stop(fw, FS_COMPLETED);
-        const fw_record done = {MP_TELEMETRY, fw->k, adc_code, 0.0f, fw_dac_code(0.0f), 0u,
-                                FS_COMPLETED};
-        put_record(fw, &done);
-        return done.dac_code;
+        const uint16_t dac = fw_dac_code(0.0f);
+        put_record(fw, MP_TELEMETRY, adc_code, 0.0f, dac, 0u, FS_COMPLETED);
+        return dac;
     }
     uint8_t flags = FW_FLAG_RUNNING;
     if (late_periods) {
@@ -243,14 +254,13 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
     (void)onboard;
     (void)amps_q;
 #endif
-    const fw_record rec = {fw->mode == FW_HOST && reason == FS_OK ? MP_READING : MP_TELEMETRY,
-                           fw->k, adc_code, write, dac, flags, reason};
-    put_record(fw, &rec);
+    put_record(fw, fw->mode == FW_HOST && reason == FS_OK ? MP_READING : MP_TELEMETRY,
+               adc_code, write, dac, flags, reason);
     fw->k++;
     if (reason != FS_OK) {
         stop(fw, reason);
     }
-    return rec.dac_code;
+    return dac;
 }
 
 void fw_note_cycles(fw_state *fw, uint16_t cycles)

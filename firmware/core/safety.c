@@ -50,8 +50,10 @@ static uint8_t trip(uint8_t reason, float *write)
 /* The rare paths apart, so the healthy sample's path keeps few registers to save. */
 #ifdef __GNUC__
 #define FS_COLD __attribute__((noinline, cold))
+#define FS_INLINE inline __attribute__((always_inline))
 #else
 #define FS_COLD
+#define FS_INLINE inline
 #endif
 
 /* The rail, span and window rules one by one, for a code outside [pass_lo, pass_hi]:
@@ -71,29 +73,37 @@ static FS_COLD uint8_t code_rules(const fs_limits *lim, uint16_t code)
     return FS_OK;
 }
 
-/* The command rules one by one, for a command beyond +-cool or with heat spent: the
- * first that trips, or FS_OK with the clamped command in *w and the I^2t in *heat. */
-static FS_COLD uint8_t command_rules(const fs_limits *lim, float heat_before, float command,
-                                     float elapsed, float *w, float *heat)
+/* A command's rules' outcome: the first rule that trips (or FS_OK), the clamped command
+ * and the I^2t after the sample. */
+typedef struct {
+    float w, heat;
+    uint8_t reason;
+} fs_command;
+
+/* The command rules one by one, for a command beyond +-cool or with heat spent. */
+static FS_COLD fs_command command_rules(const fs_limits *lim, float heat_before, float command,
+                                        float elapsed)
 {
+    fs_command out = {0.0f, 0.0f, FS_BAD_COMMAND};
     if (!isfinite(command)) {
-        return FS_BAD_COMMAND;
+        return out;
     }
-    *w = command < -lim->peak_current ? -lim->peak_current
-         : (command > lim->peak_current ? lim->peak_current : command);
+    out.w = command < -lim->peak_current ? -lim->peak_current
+            : (command > lim->peak_current ? lim->peak_current : command);
     const float ic = lim->continuous_current;
     /* Within the continuous rating with nothing spent the budget stays at 0: the sum
      * below would give 0 too (|w| <= ic gives w * w <= ic * ic), without its work. */
-    const float heat_raw = heat_before == 0.0f && fabsf(*w) <= ic
+    const float heat_raw = heat_before == 0.0f && fabsf(out.w) <= ic
                                ? 0.0f
-                               : heat_before + (*w * *w - ic * ic) * elapsed;
-    *heat = heat_raw > 0.0f ? heat_raw : 0.0f;
-    return *heat > lim->budget ? FS_CURRENT_BUDGET : FS_OK;
+                               : heat_before + (out.w * out.w - ic * ic) * elapsed;
+    out.heat = heat_raw > 0.0f ? heat_raw : 0.0f;
+    out.reason = out.heat > lim->budget ? FS_CURRENT_BUDGET : FS_OK;
+    return out;
 }
 
 /* Whether code counts at the stop with the command of key i_key held: two integer
  * comparisons with the code's band. */
-static uint8_t at_stop(const fs_stop *stop, uint16_t code, int32_t i_key)
+static FS_INLINE uint8_t at_stop(const fs_stop *stop, uint16_t code, int32_t i_key)
 {
     const uint16_t k = (uint16_t)(code - stop->first); /* a code below first wraps */
     if (k >= stop->count) {
@@ -139,10 +149,12 @@ uint8_t fs_check(const fs_limits *lim, const fs_stops *stops, fs_state *s, uint1
     float w = command, heat = 0.0f;
     /* heat is +0 or positive: zero bits; |command|'s key within cool's (NaN's is not) */
     if (!(fs_order_key(s->heat) == 0 && fs_order_key(fabsf(command)) <= s->cool)) {
-        const uint8_t reason = command_rules(lim, s->heat, command, elapsed, &w, &heat);
-        if (reason != FS_OK) {
-            return trip(reason, write);
+        const fs_command c = command_rules(lim, s->heat, command, elapsed);
+        if (c.reason != FS_OK) {
+            return trip(c.reason, write);
         }
+        w = c.w;
+        heat = c.heat;
     }
     s->last_code = (int32_t)code;
     s->same_run = same_run;
