@@ -55,7 +55,8 @@ from maglevkit.units import MM
 
 @dataclass(frozen=True)
 class Column:
-    """One test of the leaderboard: key (JSON), header, unit, whether more is better."""
+    """One test of the leaderboard: key (JSON), header (the paper's battery's;
+    :meth:`Battery.headers` names another battery's values), unit, whether more is better."""
 
     key: str
     header: str
@@ -158,6 +159,18 @@ class Battery:
             hold=HoldRule(settle=1.5),
         )
 
+    def headers(self) -> dict[str, str]:
+        """Each column's header (:data:`COLUMNS`, by key), naming this battery's own step
+        set-points, spike and added mass: the paper's battery gives the columns' headers,
+        a mapped one (:meth:`for_rig`) its mapped values."""
+        steps = "/".join(f"{s * 1e3:.4g}" for s in self.steps)
+        named = {
+            "settling_s": f"settling (worst of {steps} mm)",
+            "spike_mm": f"{self.spike * 1e3:.4g} mm spike: deviation",
+            "load_um": f"+{self.added_mass * 1e3:.3g} g: |e_ss|",
+        }
+        return {c.key: named.get(c.key, c.header) for c in COLUMNS}
+
     def for_rig(self, rig: Any) -> Battery:
         """This battery, made for the paper's rig, mapped to ``rig`` by
         :class:`~maglevkit.plant.rigmap.RigMap` (as
@@ -243,8 +256,9 @@ class Result:
 
     def to_dict(self) -> dict:
         """The JSON of ``maglev compare --json`` and ``leaderboard.json``."""
+        headers = self.battery.headers()
         return {
-            "columns": [{"key": c.key, "header": c.header, "unit": c.unit,
+            "columns": [{"key": c.key, "header": headers[c.key], "unit": c.unit,
                          "better": "higher" if c.higher_is_better else "lower"}
                         for c in COLUMNS],
             "controllers": list(self.controllers),

@@ -40,8 +40,9 @@ def _value(v: float | None) -> str:
 def leaderboard_table(result) -> Table:
     """The leaderboard of a :class:`~maglevkit.experiments.compare.Result` as a Table."""
     best = result.best()
-    header = ("controller", *(f"{c.header} ({c.unit}, {'max' if c.higher_is_better else 'min'})"
-                              for c in COLUMNS))
+    names = result.battery.headers()
+    header = ("controller", *(f"{names[c.key]} ({c.unit}, "
+                              f"{'max' if c.higher_is_better else 'min'})" for c in COLUMNS))
     rows = []
     for name in result.controllers:
         cells = [LABELS.get(name, name)]
