@@ -127,7 +127,7 @@ def packed_divisions(rig: Rig, pd) -> tuple[int, int]:
     this rig and controller: recompiled here, as Numba shows no code loaded from its cache."""
     from numba import njit
 
-    loop = engine.compiled_loop(type(pd).kernel, rig.plant_params(), rig.sensor_params())
+    loop = engine.compiled_loop(type(pd).kernel, rig.plant_params())
     fresh = njit(nogil=True, error_model="numpy")(loop.py_func)
     fresh.compile(loop.signatures[0])
     lines = fresh.inspect_asm(loop.signatures[0]).splitlines()

@@ -81,8 +81,8 @@ def test_batch_equals_single_runs_bitwise(paper_rig, make_pd):
         for name, arr in one.channels.items():
             assert np.array_equal(arr[0], batch.channels[name][k]), name
         assert one.outcome[0] == batch.outcome[k]
-        for name, values in one.metrics.as_dict().items():  # numpy's sums may block rows
-            assert values[0] == pytest.approx(getattr(batch.metrics, name)[k], rel=1e-12)
+        for name, values in one.metrics.as_dict().items():  # each run's sums on their own
+            assert values[0] == getattr(batch.metrics, name)[k], name
 
 
 def test_batch_in_several_chunks_equals_one_chunk(paper_rig, monkeypatch, make_pd):

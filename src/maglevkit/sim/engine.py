@@ -36,6 +36,7 @@ from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
 from maglevkit.plant.kernels import MODE_CURRENT, PP, SP, actuate, kind_measure, measure_many
 from maglevkit.sim.metrics import Metrics, step_metrics
+from maglevkit.sim.outcomes import classify
 from maglevkit.sim.scenario import Scenario, sample_index
 from maglevkit.sim.stepper import advance_runs
 from maglevkit.sim.trajectory import CHANNELS, OUTCOMES, Trajectory
@@ -186,17 +187,15 @@ def _finite_or(x, fallback):
 def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     """The time loop of the m runs of a chunk, all runs at each sample (steps 1-5 above).
 
-    At each sample, a pass over the runs measures (vectorized), a second runs the
+    At each sample, a pass over the runs measures, a second runs the
     controller, actuates and records (one run at a time: the controller's kernel updates
     its state row); then :func:`~maglevkit.sim.stepper.advance_runs` integrates every run
     over the interval, runs innermost (vectorized). A run that stops is skipped by the
     second pass from then on (its lanes are still measured and integrated, and ignored).
 
     It calls the controller's kernel ``u = control(p, s, y, r)`` by the global name
-    ``control``, measures with the sensor kind ``SENSOR`` and ``ADC`` true for a
-    quantizing A/D, and integrates under the force law ``LAW`` with ``CURRENT`` true for a
-    current source: :func:`compiled_loop` compiles one copy of this function for each
-    combination, with those globals as constants.
+    ``control`` and integrates under the force law ``LAW``: :func:`compiled_loop` compiles
+    one copy of this function for each kernel and law, with those globals as constants.
 
     Parameters
     ----------
@@ -237,6 +236,9 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     stop[:] = n_t
     y = np.zeros(m)
     per_run_noise = noise.shape[0] == m
+    sensor = sp[SP.kind]
+    adc_on = sp[SP.adc_on] != 0.0
+    current_source = pp[PP.mode] == MODE_CURRENT  # derivs' coil law (a lag when tau > 0)
     shared_p = P.shape[0] == 1
     p0 = P[0]
     for j in range(n_t):
@@ -244,7 +246,7 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
         due = (j + 1) % (delay + 1)  # the slot of the command applied now
         for k in range(m):
             row = k if per_run_noise else 0
-            y[k] = kind_measure(SENSOR, ADC, sp, z[k], i[k], noise[row, j], u[k]) + spike[0, j]  # noqa: F821
+            y[k] = kind_measure(sensor, adc_on, sp, z[k], i[k], noise[row, j], u[k]) + spike[0, j]
         for k in range(m):
             if not alive[k]:
                 continue
@@ -279,7 +281,9 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
             dm[k] = mass[0 if mass.shape[0] == 1 else k, j]
         if j == n_t - 1:
             break
-        advance_runs(LAW, CURRENT, pp, z, v, i, q, force[0, j], dm, h, substeps, z_lo, z_hi)  # noqa: F821
+        advance_runs(
+            LAW, current_source, pp, z, v, i, q, force[0, j], dm, h, substeps, z_lo, z_hi  # noqa: F821
+        )
         for k in range(m):
             if alive[k] and not (
                 np.isfinite(z[k])
@@ -293,7 +297,7 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
                 _hold(out, k, j + 1)
 
 
-#: The loop compiled in this process for each controller kernel, force law and mode
+#: The loop compiled in this process for each controller kernel and force law
 #: (:func:`compiled_loop`).
 _LOOPS: dict[Any, Any] = {}
 
@@ -308,37 +312,34 @@ def _sources_stamp(files: list[Path]) -> str:
     return hashlib.sha1(repr(stats).encode()).hexdigest()[:12]
 
 
-def compiled_loop(kernel: Any, pp: np.ndarray, sp: np.ndarray) -> Any:
-    """:func:`_loop` compiled for one controller kernel, the force law and amplifier mode of
-    the plant vector ``pp`` and the sensor kind and A/D of the sensor vector ``sp``, cached
-    on disk across processes.
+def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
+    """:func:`_loop` compiled for one controller kernel and the force law of the plant
+    vector ``pp``, cached on disk across processes.
 
     Numba does not cache a function that takes a function as an argument, so each kernel
     gets its own copy of :func:`_loop` that reads it as the global ``control``, and the
-    law, mode, sensor kind and A/D as the globals ``LAW``, ``CURRENT``, ``SENSOR`` and
-    ``ADC`` (constants: the loops over runs keep only their branches, and vectorize). The
-    copy is named after them and
-    a digest of the files it is made of (the modules of :data:`_LOOP_SOURCES` and the
-    kernel's own), so Numba's cache (beside this module, or in ``NUMBA_CACHE_DIR``) keeps
-    one entry per kernel, law and mode, and an edit of any of those files compiles the loop
-    afresh. A kernel without a source file (typed at a prompt) gets a loop compiled in
-    memory only. Only the combinations a process simulates are compiled.
+    law as the global ``LAW`` (a constant: only that law's equations are compiled, and the
+    integrator's loop over runs vectorizes). The amplifier mode, the sensor kind and the
+    A/D are read from the vectors: loop-invariant, LLVM moves their branches out of the
+    loops over runs (both modes' integrators vectorize), so a copy for each bought no
+    measurable speed and cost a compilation each (18 copies of the loop for a cold
+    ``maglev reproduce``, 6 now). The copy is named after the kernel, the law and a digest
+    of the files it is made of (the modules of :data:`_LOOP_SOURCES` and the kernel's
+    own), so Numba's cache (beside this module, or in ``NUMBA_CACHE_DIR``) keeps one entry
+    per kernel and law, and an edit of any of those files compiles the loop afresh. A
+    kernel without a source file (typed at a prompt) gets a loop compiled in memory only.
+    Only the combinations a process simulates are compiled.
     """
     law = int(pp[PP.law])
-    current = bool(pp[PP.mode] == MODE_CURRENT)
-    sensor = int(sp[SP.kind])
-    adc = bool(sp[SP.adc_on] != 0.0)
-    key = (kernel, law, current, sensor, adc)
+    key = (kernel, law)
     if key not in _LOOPS:
         py = kernel.py_func
         root = Path(__file__).resolve().parents[1]
         files = [f for folder in _LOOP_SOURCES for f in sorted((root / folder).glob("*.py"))]
         own = Path(py.__code__.co_filename)
         stamp = _sources_stamp([*files, own]) if own.is_file() else None
-        kinds = f"law{law}_{'current' if current else 'voltage'}_sensor{sensor}_adc{int(adc)}"
-        name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_{kinds}_{stamp}")
-        scope = {**globals(), "control": kernel, "LAW": law, "CURRENT": current,
-                 "SENSOR": sensor, "ADC": adc}
+        name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_law{law}_{stamp}")
+        scope = {**globals(), "control": kernel, "LAW": law}
         copy = types.FunctionType(_loop.__code__, scope, name)
         copy.__qualname__ = name
         copy.__doc__ = _loop.__doc__
@@ -354,54 +355,6 @@ def sample_bytes(n_runs: int, n_samples: int) -> float:
 def _joined(parts: list[np.ndarray]) -> np.ndarray:
     """The chunks' rows of one channel as one array (a single chunk is not copied)."""
     return parts[0] if len(parts) == 1 else np.concatenate(parts)
-
-
-def _pinned(x: np.ndarray, limit: np.ndarray) -> np.ndarray:
-    """Where ``x`` (m, W) sits at ``limit`` (scalar or (m, 1)); infinite limits never bind."""
-    with np.errstate(invalid="ignore"):
-        return np.isfinite(limit) & (np.abs(x - limit) <= 1e-9 * np.maximum(1.0, np.abs(limit)))
-
-
-def _classify(
-    z: np.ndarray,
-    u: np.ndarray,
-    q: np.ndarray,
-    stop: np.ndarray,
-    k_start: int,
-    window: int,
-    stops: tuple[float, float],
-    limits: tuple[np.ndarray, ...],
-    fraction: float,
-) -> np.ndarray:
-    """Outcome codes (indices into :data:`OUTCOMES`) of runs with full-resolution z, u, q (m, T).
-
-    ``limits`` holds the amplifier's output limits and, when the controller declares them,
-    its per-run command limits ``(u_min, u_max)``, each (m, 1).
-    """
-    n_t = z.shape[1]
-    z_lo, z_hi = stops
-    controlled = z[:, k_start:]
-    last = slice(max(k_start, n_t - window), n_t)
-    airborne = controlled > z_lo
-    lifted = airborne.any(axis=1)
-    hit = (controlled >= z_hi).any(axis=1)
-    # Back on the support in the final window, after the first lift-off: resting there
-    # before lift-off (a run shorter than the window) is not a fall.
-    lift_off = k_start + airborne.argmax(axis=1)
-    after = np.arange(n_t)[last][None, :] > lift_off[:, None]
-    grounded = ((z[:, last] <= z_lo) & after).any(axis=1)
-    q_lo, q_hi, *u_limits = limits
-    pinned = _pinned(q[:, last], q_lo) | _pinned(q[:, last], q_hi)
-    for limit in u_limits:
-        pinned |= _pinned(u[:, last], limit)
-    saturated = pinned.mean(axis=1) >= fraction
-    code = np.full(z.shape[0], OUTCOMES.index("levitating"))
-    # Assigned from the weakest to the strongest, so the strongest wins.
-    code[saturated] = OUTCOMES.index("saturated")
-    code[~lifted | grounded] = OUTCOMES.index("fell")
-    code[hit] = OUTCOMES.index("hit_solenoid")
-    code[stop < n_t] = OUTCOMES.index("diverged")
-    return code
 
 
 def _batch_size(scenario: Scenario, controller: Any) -> int:
@@ -530,7 +483,7 @@ def simulate(
     )
     t = np.arange(n_t) * ts
     window = max(1, int(round(rules.window / ts)))
-    loop = compiled_loop(type(controller).kernel, pp, sp)
+    loop = compiled_loop(type(controller).kernel, pp)
     slots = tuple(int(c) for c in controller.reference_slots)
     model = ModelSlots(len(slots) == 2, *(slots or (0, 0)))
     plant = PlantArgs(sp, ap, pp, current_mode, *stops)
@@ -580,11 +533,9 @@ def simulate(
         loop(p, states_k, model, plant, clock, inputs, rules.max_speed, rules.max_current,
              out, stop)
         del sig, noise, inputs  # free the inputs before the metrics' temporaries (memory budget)
-        z, q = out[_Z], out[_Q]
-        limits = (*q_limits, *(p[:, [c]] for c in controller.limit_columns))
-        code = _classify(
-            z, out[_U], q, stop, k_start, window, stops, limits, rules.saturation_fraction
-        )
+        z = out[_Z]
+        code = classify(z, out[_U], out[_Q], stop, k_start, window, *stops, *q_limits,
+                        p[:, list(controller.limit_columns)], rules.saturation_fraction)
         metrics = step_metrics(t, z, out[_R], out[_I], start=control_start)
         # Every sample kept: views of ``out`` (no copy); decimated: small copies.
         kept = {

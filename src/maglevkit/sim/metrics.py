@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
+from numba import njit
 
 from maglevkit.errors import MaglevError
 from maglevkit.validate import in_range, positive
@@ -133,33 +134,63 @@ def step_metrics(
     after = t >= start - tol
     if not after.any():
         raise MaglevError(f"start must leave at least one sample; got {start!r} s")
-    # The window is a tail of the grid: views. The sums over it are taken in column-major
-    # layout (numpy then adds each row's samples in order), the layout of the boolean
-    # masks' copies these views replace.
+    # The window and its final part are tails of the grid: views, no copies.
     first = int(np.argmax(after))
-    tw, zw, rw, iw = t[first:], z[:, first:], r[:, first:], i[:, first:]
-    final = tw >= tw[-1] - final_window + tol
-    z0 = zw[:, 0]
-    zf = zw[:, final].mean(axis=1)
-    rf = rw[:, final].mean(axis=1)
-    dz = zf - z0
-
-    outside = np.abs(zw - zf[:, None]) >= threshold * np.abs(dz)[:, None]
-    last = outside.shape[1] - 1 - np.argmax(outside[:, ::-1], axis=1)
-    settled = np.where(outside.any(axis=1), last + 1, 0)
-    settling = np.full(z.shape[0], np.inf)
-    ok = settled < tw.size
-    settling[ok] = tw[settled[ok]] - tw[0]
-
-    excess = np.max(np.sign(dz)[:, None] * (zw - zf[:, None]), axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        overshoot = np.where(dz != 0, 100.0 * np.maximum(excess, 0.0) / np.abs(dz), 0.0)
-
-    return Metrics(
-        settling_time=settling,
-        overshoot=overshoot,
-        steady_state_error=rf - zf,
-        iae=np.abs(np.subtract(rw, zw, order="F")).sum(axis=1) * ts,
-        peak_current=np.abs(iw).max(axis=1),
-        final_value=zf,
+    tw = t[first:]
+    n_final = int(np.count_nonzero(tw >= tw[-1] - final_window + tol))
+    settling, overshoot, error, abs_error, peak, final = _window_metrics(
+        tw, z[:, first:], r[:, first:], i[:, first:], n_final, threshold
     )
+    return Metrics(settling, overshoot, error, abs_error * ts, peak, final)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _window_metrics(tw, zw, rw, iw, n_final, threshold):
+    """The metrics of each run over the window (module docstring), the IAE without its
+    factor ``Ts``: a tuple of (n,) arrays in :data:`METRIC_NAMES` order.
+
+    ``tw`` (W,) holds the window's times, s; ``zw``, ``rw``, ``iw`` (n, W) the runs'
+    position m, reference m and current A over it; the last ``n_final`` samples are the
+    final window. Each run's sums run over its samples in time order, so a run's metrics
+    do not depend on the other runs of the batch; a NaN sample propagates into the
+    maxima as in NumPy.
+    """
+    n, w = zw.shape
+    settling, overshoot, error = np.empty(n), np.empty(n), np.empty(n)
+    abs_error, peak_current, final = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        zsum = 0.0
+        rsum = 0.0
+        for j in range(w - n_final, w):
+            zsum += zw[k, j]
+            rsum += rw[k, j]
+        zf = zsum / n_final
+        dz = zf - zw[k, 0]  # data index: the window's first sample
+        band = threshold * abs(dz)
+        direction = np.sign(dz)
+        settled = 0  # one past the last sample outside the band
+        excess = -np.inf
+        iae = 0.0
+        peak = -np.inf
+        for j in range(w):
+            off = zw[k, j] - zf
+            if abs(off) >= band:
+                settled = j + 1
+            excess = _nan_max(excess, direction * off)
+            iae += abs(rw[k, j] - zw[k, j])
+            peak = _nan_max(peak, abs(iw[k, j]))
+        settling[k] = tw[settled] - tw[0] if settled < w else np.inf  # data index: as above
+        overshoot[k] = 100.0 * _nan_max(excess, 0.0) / abs(dz) if dz != 0.0 else 0.0
+        error[k] = rsum / n_final - zf
+        abs_error[k] = iae
+        peak_current[k] = peak
+        final[k] = zf
+    return settling, overshoot, error, abs_error, peak_current, final
+
+
+@njit(inline="always")
+def _nan_max(a, b):
+    """The larger of ``a`` and ``b``, NaN if either is (``np.maximum``'s rule)."""
+    if a != a or b != b:
+        return a + b
+    return a if a >= b else b
