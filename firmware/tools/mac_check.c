@@ -2,7 +2,8 @@
  * mac_check.c: the AVR assembly of a fixed-point export's multiply-accumulate against its
  * definition (tests/firmware/test_mac_avr.py). For pseudo-random accumulators and inputs
  * (xorshift32 from a fixed seed) it sends over the UART, little-endian, per case: acc, x,
- * then MC_MAC_ADD and MC_MAC_SUB of x with each constant of K below.
+ * then MC_MAC_ADD and MC_MAC_SUB of x with each constant below (the assembly leaves out a
+ * zero byte's products, so the constants have zero bytes in each place).
  */
 #include <avr/io.h>
 
@@ -51,6 +52,8 @@ int main(void)
         send(acc);
         send((uint32_t)x);
         CHECK(43371UL);       /* two zero high bytes */
+        CHECK(42467328UL);    /* two zero low bytes */
+        CHECK(305397931UL);   /* a zero byte between nonzero ones */
         CHECK(2242831922UL);  /* the top bit set */
         CHECK(4294967295UL);  /* every bit */
     }

@@ -14,7 +14,7 @@ from maglevkit.firmware.emulator import F_CPU, Emulator
 
 pytestmark = needs("avr", "harness")
 
-CONSTANTS = (43371, 2242831922, 4294967295)
+CONSTANTS = (43371, 42467328, 305397931, 2242831922, 4294967295)  # as mac_check.c
 MASK = 2**32 - 1
 
 
@@ -39,7 +39,7 @@ def test_avr_mac_matches_its_definition(tmp_path, board_rig, board_controllers):
     harness = build(board_controllers["pd"], board_rig, tmp_path / "b", ("harness",)).harness
     out = bytearray()
     with Emulator(harness, elf) as emu:
-        for kind, _, value in emu.run(F_CPU // 20, lambda cycle: 0):
+        for kind, _, value in emu.run(F_CPU // 10, lambda cycle: 0):
             if kind == "U":
                 out.append(value)
     words = [int.from_bytes(out[k : k + 4], "little") for k in range(0, len(out), 4)]

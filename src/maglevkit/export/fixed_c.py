@@ -11,7 +11,8 @@ It states every format (``MC_FRAC_*``), each member's and input's range, and eac
 update's derived error bound. The source holds one named integer constant per coefficient
 (with its real value, unit and scale); the header holds the multiply ``mc_mulhi`` (a
 board scales its D/A code with it too): inline assembly on an AVR with a hardware
-multiplier (10 ``mul`` instructions, 68 cycles in simavr against 168 for a float multiply),
+multiplier (10 ``mul`` instructions, 68 cycles in simavr against 168 for a float multiply,
+fewer for a coefficient with a zero byte),
 and its C reference elsewhere, which computes the same bits.
 """
 
@@ -33,14 +34,18 @@ _COLUMN_ADDS = {
 
 
 def _mac_asm() -> str:
-    """The AVR instructions of ``acc += mulhi(a, k)``: each byte of ``k`` loaded once, the
-    10 byte products with i + j >= 3 added into the accumulator's columns."""
+    """The AVR instructions of ``acc += mulhi(a, k)``: each nonzero byte of ``k`` loaded
+    once, the byte products with i + j >= 3 added into the accumulator's columns (10 when
+    no byte of ``k`` is zero; a zero byte's products are zero, and the assembler leaves
+    them out)."""
     lines = ["clr %[g]", "clr %[z]"]
     for j, byte in zip((3, 2, 1, 0), ("hhi8", "hlo8", "hi8", "lo8"), strict=True):
+        lines.append(f".if ((%[k] >> {8 * j}) & 0xff)")
         lines.append(f"ldi %[t], {byte}(%[k])")
         for i in range(3 - j, 4):
             lines.append(f"mul %{'ABCD'[i]}[a], %[t]")
             lines.append(_COLUMN_ADDS[i + j])
+        lines.append(".endif")
     lines.append("clr __zero_reg__")
     return "".join(f'"{part}\\n\\t"' for ln in lines for part in ln.split("\n\t"))
 
@@ -53,7 +58,8 @@ _MULHI = f"""\
  * k x of a signed x to the uint32 acc as mc_mulhi(x + 2^31, k), whose k / 2 each row's
  * bias takes back, with 2 a term that centres the truncation; MC_MAC_SUB subtracts it
  * (as ~(~acc + term)). k is a constant. On an AVR with a multiplier they are assembly
- * (10 mul, 67 cycles); elsewhere the C reference, which gives the same bits. */
+ * (10 mul, 67 cycles, fewer for each zero byte of k); elsewhere the C reference, which
+ * gives the same bits. */
 static inline uint32_t mc_mulhi(uint32_t a, uint32_t b)
 {{
     uint64_t sum = 0;
