@@ -29,6 +29,11 @@
  * SPCR/SPSR, as the silicon does (8 SPI clocks of f_cpu / divider), and answers it then;
  * the library's own late completion only sets SPIF again while the bus is idle.
  *
+ * The timing model: the host samples its plant at each 'A' record's cycle (the period's
+ * start) and applies each 'D' record's code from that record's cycle on: the next
+ * period's start with the board's one-sample latch; in its no-delay mode, the cycle the
+ * tick loads the D/A (its chip select rises), near the tick's end.
+ *
  * Binary records on stdin / stdout, little-endian:
  *   to the host    'A' u64 cycle             the A/D samples (its CS falls): the host
  *                                            answers 'a' u16 code before the run goes on

@@ -9,7 +9,7 @@ In host-loop mode the emulated clock waits for the host, as PIL's waits for the 
 the board sends the reading of sample k, the emulator runs no further than the start of
 sample k + 1 until the host's command for it has arrived (or until ``host_wait`` s of wall
 time have passed: then the board's own timeout acts, as with a host that died). So a slow
-or loaded host machine sees the board's behaviour at 1 kHz, not its own scheduling.
+or loaded host machine sees the board's behaviour at its own period, not its own scheduling.
 """
 
 from __future__ import annotations
