@@ -5,7 +5,8 @@ against the definition (cycles = divider x ticks, ticks within 16 bits), and the
 the timer cannot make refused. In simavr, the MagnetoShield's image (5 ms, on-chip 10-bit
 A/D on a 3.3 V AREF) samples every 80 000 cycles, and the code its A/D converts is, at
 every sample, the code the host gave for that sample (a stale conversion would give the
-previous one)."""
+previous one). Its images build for the Uno, bare and as a sketch; the STM32F4's refuses
+its 10-bit A/D."""
 
 from pathlib import Path
 
@@ -84,3 +85,16 @@ def test_the_on_chip_ad_reads_each_samples_code_every_5_ms(tmp_path):
     codes = [100 + 37 * (j + 1) % 500 for j in range(len(given))]
     start = codes.index(tel[0]["adc_code"])
     assert all(t["adc_code"] == codes[start + t["sample"]] for t in tel)
+
+
+@needs("avr", "arduino", "stm32")
+def test_the_magnetoshield_builds_for_the_uno_and_the_stm32_says_why_not(tmp_path):
+    """The shield sits on an Uno: the bare image and the Arduino sketch build with its
+    5 ms period and on-chip A/D; the STM32F4 board has only 12-bit converters and its
+    build says so."""
+    rig = Rig.from_toml(SHIELD)
+    pd = default_controllers(rig)["pd"]
+    products = build(pd, rig, tmp_path / "uno", ("avr", "arduino"))
+    assert products.avr_elf.is_file() and (products.root / "arduino" / "maglev.elf").is_file()
+    with pytest.raises(MaglevError, match=r"adc\.bits = dac\.bits = 12"):
+        build(pd, rig, tmp_path / "stm32", ("stm32",))
