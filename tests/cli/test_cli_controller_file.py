@@ -106,7 +106,7 @@ def test_run_and_export_take_the_file(saved, tmp_path, capsys, monkeypatch):
 def test_reproduce_runs_the_file_in_place_of_the_designed_one(saved, monkeypatch):
     seen = []
 
-    def spy(rig, plan, progress):
+    def spy(rig, plan, progress, ready=None):
         seen.append((rig, plan))
         raise _Planned
 

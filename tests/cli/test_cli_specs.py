@@ -88,7 +88,7 @@ def test_run_designs_with_the_specs(monkeypatch):
 def test_reproduce_plans_with_the_specs(monkeypatch, tmp_path):
     seen = []
 
-    def spy(rig, plan, progress):
+    def spy(rig, plan, progress, ready=None):
         seen.append(plan)
         raise _Designed
 

@@ -37,7 +37,7 @@ def test_every_command_designs_at_z0(monkeypatch, tmp_path, command):
         seen.append(rig.design_z0)
         raise _Designed
 
-    def reproduce(rig, plan, progress):
+    def reproduce(rig, plan, progress, ready=None):
         seen.append(rig.design_z0)
         raise _Designed
 

@@ -2,13 +2,17 @@
 
 Parses the options, runs :func:`maglevkit.experiments.reproduction.reproduce` (section 4,
 Fig. 5's comparison and the sensitivity study), and has
-:func:`maglevkit.report.reproduction.write_report` write the report into DIR. All the
-computing happens before the first file is written; the files are written into a staging
-folder next to DIR, which then takes DIR's place in one exchange
+:func:`maglevkit.report.reproduction.write_report` write the report into DIR. The work
+is spread over the cores: worker processes (one per core,
+:func:`maglevkit.report.figures.rendering_in_parallel`) draw each part's figures as soon
+as its runs are done, while the other experiments run. (The workers are forked before
+the experiments start and only draw: Numba's parallel kernels, such as section 2's field
+maps, run in this process alone, as they are not safe after a fork.) Every file is
+written into a staging folder next to DIR, which then takes DIR's place in one exchange
 (:func:`maglevkit.atomic.staged_dir`): DIR holds the old report or the new one, never a
-mix, and a run that fails or is stopped part-way leaves the earlier results as they were.
-Progress goes to stderr; the claims table to stdout at the end, or, with ``--json``,
-claims.json to stdout and the table to stderr.
+mix, and a run that fails or is stopped part-way leaves the earlier results as they were
+and no worker behind. Progress goes to stderr; the claims table to stdout at the end, or,
+with ``--json``, claims.json to stdout and the table to stderr.
 """
 
 from __future__ import annotations
@@ -62,12 +66,12 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Compute everything, then write the files, then print the claims."""
+    """Compute everything (the figures drawn meanwhile), write the pages, print the claims."""
     # lazy: CLI start-up time
     from maglevkit.experiments import paper, reproduction
     from maglevkit.progress import Progress
     from maglevkit.report.figures import rendering_in_parallel
-    from maglevkit.report.reproduction import RunInfo, summary_text, write_report
+    from maglevkit.report.reproduction import FigureSet, RunInfo, summary_text, write_report
 
     out = output_path("--out", args.out, "dir")
     rig, fixed = _rig_and_files(args)
@@ -79,14 +83,15 @@ def run(args: argparse.Namespace) -> int:
         fixed=fixed,
     )
     progress = Progress(reproduction.steps_total(plan))
-    t0 = time.perf_counter()
-    repro = reproduction.reproduce(rig if plant is None else plant, plan, progress)
-    info = RunInfo(command_line(args), args.rig, args.plant_rig, bool(args.quick),
-                   time.perf_counter() - t0)
-
+    runs_on = rig if plant is None else plant
     with staged_dir(out) as stage:
         with rendering_in_parallel():  # every PNG written before the stage is moved in
-            data = write_report(repro, stage, info)
+            t0 = time.perf_counter()
+            drawn = FigureSet(stage / "figures", stage, runs_on, plan)  # each part's figures
+            repro = reproduction.reproduce(runs_on, plan, progress, ready=drawn.add)
+            info = RunInfo(command_line(args), args.rig, args.plant_rig, bool(args.quick),
+                           time.perf_counter() - t0)
+            data = write_report(repro, stage, info, drawn)
     table = summary_text(repro)
     if args.json:
         print(json.dumps(data, indent=2, ensure_ascii=False))

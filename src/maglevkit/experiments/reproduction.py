@@ -104,7 +104,7 @@ class Reproduction:
         return {name: s.to_dict() for name, s in self.sweeps.items()}
 
 
-def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction:
+def reproduce(rig=None, plan: Plan | None = None, progress=None, ready=None) -> Reproduction:
     """Run every experiment of section 4, Fig. 5's comparison and the sensitivity study.
 
     Parameters
@@ -115,6 +115,11 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         Default ``Plan()``; ``Plan.quick()`` for a short run.
     progress : Progress, optional
         Stepped after each experiment; :func:`steps_total` gives the count.
+    ready : callable, optional
+        ``ready(part, value)`` as each part is whole, while the rest runs (``maglev
+        reproduce`` draws its figures then): ``("steps", steps)``, ``("sweeps", sweeps)``,
+        ``("events", (disturbances, loads))``, ``("section2", section2)``, as in
+        :class:`Reproduction`.
 
     Returns
     -------
@@ -127,24 +132,33 @@ def reproduce(rig=None, plan: Plan | None = None, progress=None) -> Reproduction
         if progress is not None:
             progress.step(label)
 
+    def whole(part: str, value) -> None:
+        if ready is not None:
+            ready(part, value)
+
     steps = {}
     for name in ALL_CONTROLLERS:
         steps[name] = step_responses(rig, name, plan)
         done(f"step responses: {LABELS[name]}")
+    whole("steps", steps)
     sweeps = {}
     for name in ALL_CONTROLLERS:
         sweeps[name] = sweep(rig, name, plan)
         done(f"operating range: {LABELS[name]} {sweeps[name].range.describe()}")
+    whole("sweeps", sweeps)
     disturbances, loads = {}, {}
     for name in EVENT_CONTROLLERS:
         d, ld = events(rig, (name,), plan)
         disturbances |= d
         loads |= ld
         done(f"disturbance and added mass: {LABELS[name]}")
+    whole("events", (disturbances, loads))
     forces = section2_data(rig, map_grid=plan.map_grid)
     force = forces["fig5_theory_vs_eq3"]
     done("section 2: Figs. 2-5")
-    study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress)
+    whole("section2", forces)
+    study = sensitivity.study(rig, plan, sensitivity.variants(plan.variants), progress,
+                              base=(steps, sweeps, disturbances, loads))
     judged = (
         *simulated_claims(steps, sweeps, disturbances, loads, plan),
         force_theory_vs_exp(force.theory, force.experiment),

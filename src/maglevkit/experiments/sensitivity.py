@@ -199,7 +199,8 @@ def variant_rig(rig, variant: Variant):
     return changed.with_(**scaled)
 
 
-def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=None) -> list[Row]:
+def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=None,
+          base=None) -> list[Row]:
     """Sweep every controller on every variant of ``rig``, and judge the closed-loop claims.
 
     Per variant: the sweep of every controller, PD's step responses (for
@@ -217,6 +218,10 @@ def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=No
     variants : tuple of Variant
     progress : Progress, optional
         Stepped once per variant.
+    base : (steps, sweeps, disturbances, loads), optional
+        Runs already made on ``rig`` under ``plan`` (those of
+        :func:`~maglevkit.experiments.reproduction.reproduce`): a rung that changes neither
+        (``base``) takes its runs from them instead of running them again.
 
     Returns
     -------
@@ -233,9 +238,17 @@ def study(rig, plan: Plan, variants: tuple[Variant, ...] = VARIANTS, progress=No
             p = replace(plan, design_rig=variant_rig(plan.design_rig, v))
         else:
             p = plan
-        sweeps = {name: sweep(r, name, p) for name in ALL_CONTROLLERS}
-        steps = {"pd": step_responses(r, "pd", p)}
-        disturbances, loads = events(r, ("mpd", *TDC_READINGS), p, kinds=("spike",))
+        names = ("mpd", *TDC_READINGS)
+        if base is not None and r is rig and p is plan:
+            b_steps, b_sweeps, b_disturbances, b_loads = base
+            sweeps = {name: b_sweeps[name] for name in ALL_CONTROLLERS}
+            steps = {"pd": b_steps["pd"]}
+            disturbances = {(n, "spike"): b_disturbances[n, "spike"] for n in names}
+            loads = {(n, k): b_loads[n, k] for n in names for k in ("start", "step")}
+        else:
+            sweeps = {name: sweep(r, name, p) for name in ALL_CONTROLLERS}
+            steps = {"pd": step_responses(r, "pd", p)}
+            disturbances, loads = events(r, names, p, kinds=("spike",))
         judged = simulated_claims(steps, sweeps, disturbances, loads, p)
         rows.append(Row(v, sweeps, {c.key: c for c in judged}))
         if progress is not None:

@@ -513,74 +513,116 @@ def all_metrics(repro) -> Table:
 REPORT_POINTS = 1000
 
 
-def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]:
-    """Write every section-4 figure (PNG + CSV) into ``folder``; refs relative to ``root``.
+class FigureSet:
+    """The section-4 figures (PNG + CSV) of a reproduction, written into ``folder`` group by
+    group, each as soon as its data is whole: :meth:`add` takes a part of the experiments
+    as :func:`~maglevkit.experiments.reproduction.reproduce` hands it over (its ``ready``),
+    :meth:`finish` draws the rest from the whole :class:`Reproduction`. Refs are relative
+    to ``root``.
 
     The trajectories are drawn (and their CSV written) at about :data:`REPORT_POINTS`
     samples per run, every sample kept just after a disturbance
     (:func:`~maglevkit.report.figures.plot_samples`); ``maglev simulate``'s trajectory files
     (CSV, NPZ, MAT) keep every sample.
-
-    Returns
-    -------
-    dict of str to list of FigureRef
-        Keyed ``steps``, ``signals``, ``range``, ``disturbance``, ``mass``, ``sensitivity``.
     """
-    def put(name: str, panels, caption: str, data=None) -> FigureRef:
-        png, csv = F.write_figure(folder / f"{name}.png", panels, data=data)
+
+    #: The groups of figures, in the report's order.
+    GROUPS = ("steps", "signals", "range", "disturbance", "mass", "sensitivity")
+
+    def __init__(self, folder: Path, root: Path, rig, plan) -> None:
+        self.folder, self.root, self.rig, self.plan = Path(folder), Path(root), rig, plan
+        self._refs: dict[str, list[FigureRef]] = {}
+        self._forces: list[FigureRef] | None = None
+
+    def add(self, part: str, value) -> None:
+        """Draw the figures of one part: ``"steps"`` (the step responses by controller),
+        ``"sweeps"`` (the operating ranges), ``"events"`` (the disturbance and load runs,
+        as a pair of dicts) or ``"section2"`` (section 2's data, drawn into ``root /
+        "forces"``: :func:`section2_figures`)."""
+        if part == "section2":
+            self._forces = section2_figures(value, self.root / "forces", self.root)
+        elif part == "steps":
+            self._refs["steps"] = [self._step(name, s) for name, s in value.items()]
+        elif part == "sweeps":
+            self._refs["range"] = [self._range(value)]
+        elif part == "events":
+            self._refs["disturbance"] = self._disturbances(value[0])
+            self._refs["mass"] = self._loads(value[1])
+        else:
+            raise ValueError(f"part must be steps, sweeps, events or section2; got {part!r}")
+
+    def forces(self, data) -> list[FigureRef]:
+        """Section 2's figure refs: those :meth:`add` drew, else drawn now from ``data``."""
+        if self._forces is None:
+            self.add("section2", data)
+        return self._forces
+
+    def finish(self, repro) -> dict[str, list[FigureRef]]:
+        """Draw every group not drawn yet from ``repro``; the refs by group
+        (:data:`GROUPS`)."""
+        for part, group in (("steps", "steps"), ("sweeps", "range"), ("events", "mass")):
+            if group not in self._refs:
+                self.add(part, {"steps": repro.steps, "sweeps": repro.sweeps,
+                                "events": (repro.disturbances, repro.loads)}[part])
+        self._refs["signals"] = self._signals(repro)
+        self._refs["sensitivity"] = [self._sensitivity(repro.sensitivity, repro.sweeps)]
+        return {group: self._refs[group] for group in self.GROUPS}
+
+    def _put(self, name: str, panels, caption: str, data=None) -> FigureRef:
+        png, csv = F.write_figure(self.folder / f"{name}.png", panels, data=data)
         return FigureRef(
-            png.relative_to(root).as_posix(), caption, csv.relative_to(root).as_posix()
+            png.relative_to(self.root).as_posix(), caption,
+            csv.relative_to(self.root).as_posix(),
         )
 
-    refs: dict[str, list[FigureRef]] = {
-        k: [] for k in ("steps", "signals", "range", "disturbance", "mass", "sensitivity")
-    }
-    for name, s in repro.steps.items():
+    def _step(self, name: str, s) -> FigureRef:
         runs = F.split_runs(s.traj, [_mm(x) for x in s.setpoints])
         keep = F.plot_samples(s.traj.time, REPORT_POINTS)
         title = f"{STEP_FIGURES.get(name, 'Fig. 11 (appendix)')}: {LABELS[name]} step responses"
-        refs["steps"].append(
-            put(
-                f"steps-{name}",
-                F.trajectory_panels(title, runs, keep=keep),
-                f"{title}: the true position, the Hall reading the controller regulates and "
-                "the reference it follows; the tracking error where the law follows a "
-                "reference model; the coil current",
+        return self._put(
+            f"steps-{name}",
+            F.trajectory_panels(title, runs, keep=keep),
+            f"{title}: the true position, the Hall reading the controller regulates and "
+            "the reference it follows; the tracking error where the law follows a "
+            "reference model; the coil current",
+        )
+
+    def _signals(self, repro) -> list[FigureRef]:
+        refs = [
+            self._put(
+                "calibration",
+                F.calibration_panels(repro.calibration),
+                "The Hall sensor's calibration: the position the controller reads against the "
+                "true one, with the coil off and with the current that holds the magnet "
+                "there; the calibration span shaded",
             )
-        )
-    refs["signals"].append(
-        put(
-            "calibration",
-            F.calibration_panels(repro.calibration),
-            "The Hall sensor's calibration: the position the controller reads against the "
-            "true one, with the coil off and with the current that holds the magnet there; "
-            "the calibration span shaded",
-        )
-    )
-    estimates = [(LABELS[n], e) for n, e in repro.estimates.items()]
-    if estimates:
-        time = estimates[0][1].time
-        start = repro.rig.control_start
-        window = np.flatnonzero((time >= start - 0.05) & (time <= start + 0.6))
-        target = _mm(float(repro.estimate_run(next(iter(repro.estimates))).r[0, -1]))
-        refs["signals"].append(
-            put(
-                "observer",
-                F.observer_panels(estimates, keep=window),
-                "The observer's estimates against the truth over the first 0.6 s of the "
-                f"Fig. 11 step to {target}: "
-                "the velocity estimate x̂_b, and the acceleration each reading of eq. (20) "
-                "feeds to TDC",
+        ]
+        estimates = [(LABELS[n], e) for n, e in repro.estimates.items()]
+        if estimates:
+            time = estimates[0][1].time
+            start = repro.rig.control_start
+            window = np.flatnonzero((time >= start - 0.05) & (time <= start + 0.6))
+            target = _mm(float(repro.estimate_run(next(iter(repro.estimates))).r[0, -1]))
+            refs.append(
+                self._put(
+                    "observer",
+                    F.observer_panels(estimates, keep=window),
+                    "The observer's estimates against the truth over the first 0.6 s of the "
+                    f"Fig. 11 step to {target}: "
+                    "the velocity estimate x̂_b, and the acceleration each reading of eq. (20) "
+                    "feeds to TDC",
+                )
             )
-        )
-    rows = [(LABELS[n], s.setpoints, s.held) for n, s in repro.sweeps.items()]
-    errors = [
-        (LABELS[n], s.setpoints, np.where(s.stable, s.steady_state_error, np.nan))
-        for n, s in repro.sweeps.items()
-    ]
-    band = repro.plan.hold.band
-    refs["range"].append(
-        put(
+        return refs
+
+    def _range(self, sweeps) -> FigureRef:
+        rows = [(LABELS[n], s.setpoints, s.held) for n, s in sweeps.items()]
+        errors = [
+            (LABELS[n], s.setpoints, np.where(s.stable, s.steady_state_error, np.nan))
+            for n, s in sweeps.items()
+        ]
+        band = self.plan.hold.band
+        return self._put(
             "operating-range",
             [
                 F.range_panel(f"set-points held (tracking band ±{band * 1e3:g} mm)", rows),
@@ -589,58 +631,66 @@ def write_figures(repro, folder: Path, root: Path) -> dict[str, list[FigureRef]]
             "Set-points held (circles) and not held (crosses) per controller, with the ends "
             "of the sweep marked; the steady-state error of every stable run, with the "
             "tracking band shaded",
-            sweep_columns(repro.sweeps),
+            sweep_columns(sweeps),
         )
-    )
-    kinds = {
-        "spike": "3 mm one-sample spike on the measurement (paper's reading)",
-        "impulse": "force impulse (alternative reading)",
-    }
-    for kind, what in kinds.items():
-        runs = [(LABELS[c], d.traj) for (c, k), d in repro.disturbances.items() if k == kind]
-        title = f"Fig. 12: {what}"
-        keep = F.plot_samples(runs[0][1].time, REPORT_POINTS, events=(repro.plan.event_time,))
-        refs["disturbance"].append(
-            put(
-                f"disturbance-{kind}",
-                F.trajectory_panels(title, runs, keep=keep),
-                f"{title}, at {repro.plan.event_time:g} s",
+
+    def _disturbances(self, disturbances) -> list[FigureRef]:
+        kinds = {
+            "spike": "3 mm one-sample spike on the measurement (paper's reading)",
+            "impulse": "force impulse (alternative reading)",
+        }
+        refs = []
+        for kind, what in kinds.items():
+            runs = [(LABELS[c], d.traj) for (c, k), d in disturbances.items() if k == kind]
+            title = f"Fig. 12: {what}"
+            keep = F.plot_samples(runs[0][1].time, REPORT_POINTS, events=(self.plan.event_time,))
+            refs.append(
+                self._put(
+                    f"disturbance-{kind}",
+                    F.trajectory_panels(title, runs, keep=keep),
+                    f"{title}, at {self.plan.event_time:g} s",
+                )
             )
-        )
-    cases = {"start": "added mass from the start", "step": "added mass as a step"}
-    for kind, what in cases.items():
-        runs = [
-            (LABELS[c], r.traj[len(r.traj) - 1]) for (c, k), r in repro.loads.items() if k == kind
+        return refs
+
+    def _loads(self, loads) -> list[FigureRef]:
+        cases = {"start": "added mass from the start", "step": "added mass as a step"}
+        refs = []
+        for kind, what in cases.items():
+            runs = [
+                (LABELS[c], r.traj[len(r.traj) - 1]) for (c, k), r in loads.items() if k == kind
+            ]
+            title = f"Fig. 13: {what} ({self.plan.added_mass * 1e3:g} g)"
+            keep = F.plot_samples(runs[0][1].time, REPORT_POINTS)
+            refs.append(
+                self._put(f"mass-{kind}", F.trajectory_panels(title, runs, keep=keep), title)
+            )
+        return refs
+
+    def _sensitivity(self, rows, sweeps) -> FigureRef:
+        panels = [
+            F.range_panel(
+                f"{LABELS[name]} under each assumption",
+                [
+                    (row.variant.name, row.sweeps[name].setpoints, row.sweeps[name].held)
+                    for row in rows
+                ],
+            )
+            for name in sweeps
         ]
-        title = f"Fig. 13: {what} ({repro.plan.added_mass * 1e3:g} g)"
-        keep = F.plot_samples(runs[0][1].time, REPORT_POINTS)
-        refs["mass"].append(put(f"mass-{kind}", F.trajectory_panels(title, runs, keep=keep), title))
-    panels = [
-        F.range_panel(
-            f"{LABELS[name]} under each assumption",
-            [
-                (row.variant.name, row.sweeps[name].setpoints, row.sweeps[name].held)
-                for row in repro.sensitivity
-            ],
-        )
-        for name in repro.sweeps
-    ]
-    refs["sensitivity"].append(
-        put(
+        return self._put(
             "sensitivity",
             panels,
             "Set-points held under each rung of the assumption ladder, per controller",
             {
-                "setpoint": (next(iter(repro.sweeps.values())).setpoints, "mm"),
+                "setpoint": (next(iter(sweeps.values())).setpoints, "mm"),
                 **{
                     f"held_{row.variant.name}_{name}": (row.sweeps[name].held.astype(float), "1")
-                    for row in repro.sensitivity
+                    for row in rows
                     for name in row.sweeps
                 },
             },
         )
-    )
-    return refs
 
 
 def sweep_columns(sweeps) -> dict:
@@ -825,15 +875,18 @@ def claims_json(repro, info: RunInfo) -> dict:
     }
 
 
-def write_report(repro, folder: Path, info: RunInfo) -> dict:
+def write_report(repro, folder: Path, info: RunInfo, drawn: FigureSet | None = None) -> dict:
     """Write the whole report into ``folder``; return claims.json's content.
 
-    Each file is written whole (:mod:`maglevkit.atomic`); the caller makes the folder's
-    set of files appear at once (``maglev reproduce`` stages it).
+    ``drawn``: the :class:`FigureSet` of ``folder / "figures"`` that already drew the
+    figures of the experiments done first (``maglev reproduce`` draws them while the rest
+    runs); default a new one. Each file is written whole (:mod:`maglevkit.atomic`); the
+    caller makes the folder's set of files appear at once (``maglev reproduce`` stages it).
     """
     folder = Path(folder)
-    figures = write_figures(repro, folder / "figures", folder)
-    forces = section2_figures(repro.section2, folder / "forces", folder)
+    drawn = FigureSet(folder / "figures", folder, repro.rig, repro.plan) if drawn is None else drawn
+    figures = drawn.finish(repro)
+    forces = drawn.forces(repro.section2)
     doc = build_document(repro, figures, forces, info)
     data = claims_json(repro, info)
     write_text(folder / "claims.json", json.dumps(data, indent=2, ensure_ascii=False) + "\n")
