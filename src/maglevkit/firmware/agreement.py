@@ -16,7 +16,11 @@ nonlinearity and the second-order terms):
   ``tau`` after the sample, where SIL applies it at the instant; for ``tau`` the plant
   keeps the previous command, which adds ``exp(A (Ts - tau)) int_0^tau exp(A s) ds B
   (u[k-1] - u[k])`` to the sampled plant's state: the pulse response's magnitude,
-  convolved with SIL's steps ``|u[k] - u[k-1]|``, bounds its effect at each sample.
+  convolved with SIL's steps ``|u[k] - u[k-1]|``, bounds its effect at each sample. Until
+  SIL's magnet first leaves its support the steps count for nothing: in the model (the
+  force a function of the current and the position) a magnet resting through the periods
+  before and after sample k had a force below its weight with both u[k-1] and u[k], so
+  the board's magnet rests too, whenever within the period the command changes.
 
 The linear model is the design's (:func:`maglevkit.control.design.closed_loop`: the
 current as the input, the coil's lag left out), so the bound holds to first order.
@@ -73,7 +77,12 @@ def late_command_input(a: float, b: float, sample_time: float, tau: float) -> np
 
 
 def sil_bound(
-    rig: Any, controller: Any, setpoint: float, tau: float = 0.0, u_sil: Any = None
+    rig: Any,
+    controller: Any,
+    setpoint: float,
+    tau: float = 0.0,
+    u_sil: Any = None,
+    z_sil: Any = None,
 ) -> float:
     """The stated bound on |z_PIL - z_SIL|, m (module docstring).
 
@@ -88,8 +97,9 @@ def sil_bound(
         m.
     tau : float
         s, the tick's longest time from the sample to the D/A load (no-delay mode only).
-    u_sil : numpy.ndarray (n,), optional
-        A, SIL's command at each sample (no-delay mode only).
+    u_sil, z_sil : numpy.ndarray (n,), optional
+        SIL's command, A, and true position, m, at each sample (no-delay mode only;
+        without ``z_sil`` every step counts).
     """
     base = code_bound(rig, setpoint)
     compensated = float(rig.sensor_params()[kernels.SP.comp]) != 0.0
@@ -111,5 +121,8 @@ def sil_bound(
         into = np.zeros(a.shape[0])
         into[:2] = late_command_input(lin.a, lin.b, ts, tau)
         steps_u = np.abs(np.diff(np.asarray(u_sil, dtype=float), prepend=0.0))
+        if z_sil is not None:
+            off = np.flatnonzero(np.asarray(z_sil) > rig.stops.z_min)
+            steps_u[: max((off[0] if off.size else steps_u.size + 1) - 1, 0)] = 0.0
         extra += float(np.convolve(steps_u, _pulse(a, c, into, steps))[: steps_u.size].max())
     return base + NONLINEAR_FACTOR * extra

@@ -236,6 +236,7 @@ def pil(
         setpoint,
         tau=float(tick_cycles.max()) / F_CPU,
         u_sil=u_sil,
+        z_sil=z_sil,
     )
     return PilResult(
         controller=controller.name,
