@@ -237,7 +237,8 @@ uint16_t fw_tick(fw_state *fw, uint16_t adc_code, uint8_t late_periods)
     float write = 0.0f;
     const float elapsed =
         late_periods ? (float)(1u + late_periods) * MR_SAMPLE_TIME : MR_SAMPLE_TIME;
-    uint8_t reason = fs_check(&fw_limits, &fw_stops, &fw->safety, adc_code, command, elapsed, &write);
+    uint8_t reason =
+        fs_check(&fw_limits, &fw_stops, &fw->safety, adc_code, command, elapsed, &write);
     if (reason == FS_OK && fw->mode == FW_HOST && fw->host_missing > MR_HOST_TIMEOUT_PERIODS) {
         reason = FS_HOST_TIMEOUT;
         write = 0.0f;

@@ -19,7 +19,8 @@ void fs_init(const fs_limits *lim, fs_state *s)
     /* The whole codes that pass the rail (code > 0, code < top), span and window rules:
      * from ceil of the largest low limit to floor of the smallest high one (exact in
      * float), within the codes a uint16_t holds. */
-    const float lo = ceilf(max2(max2(lim->span_lo, lim->window_lo), lim->adc_clips ? 1.0f : 0.0f));
+    const float lo =
+        ceilf(max2(max2(lim->span_lo, lim->window_lo), lim->adc_clips ? 1.0f : 0.0f));
     const float hi = floorf(min2(min2(min2(lim->span_hi, lim->window_hi), 65535.0f),
                                  lim->adc_clips ? ceilf(lim->adc_top) - 1.0f : 65535.0f));
     if (hi >= lo && hi >= 0.0f) {
