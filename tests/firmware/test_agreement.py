@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 
 from maglevkit.control.design import default_controllers, sampled_plant
+from maglevkit.control.specs import Specs
+from maglevkit.experiments.paper import controller_named
 from maglevkit.firmware.agreement import code_bound, late_command_input, sil_bound
 from maglevkit.plant import Rig
 
@@ -46,3 +48,12 @@ def test_the_terms_each_add_only_where_they_apply(shield):
     assert sil_bound(plain, pd, 3.5e-3, tau=1e-4, u_sil=u, z_sil=lifted) < late
     compensated = sil_bound(rig, pd, 3.5e-3)
     assert compensated > one  # no late term without u_sil: the half code alone
+
+
+def test_a_nonlinear_law_is_linearized_at_its_operating_point_and_an_unstable_loop_has_none():
+    """Feedback linearization about its operating point at 3.5 mm gives a bound of the PD's
+    size (at zero state it would give 1e257 m); the literal TDC's loop at 5 ms diverges."""
+    rig = Rig.from_toml(SHIELD).with_(**{"sensor.noise_std": 0.0})
+    fl = controller_named(rig, "feedback-linearization", Specs())
+    assert code_bound(rig, 3.5e-3) < sil_bound(rig, fl, 3.5e-3) < 1e-3
+    assert sil_bound(rig, controller_named(rig, "tdc", Specs()), 3.5e-3) == float("inf")

@@ -23,22 +23,27 @@ nonlinearity and the second-order terms):
   the board's magnet rests too, whenever within the period the command changes.
 
 The linear model is the design's (:func:`maglevkit.control.design.closed_loop`: the
-current as the input, the coil's lag left out), so the bound holds to first order.
+current as the input, the coil's lag left out; a nonlinear law linearized about its
+operating point at the set-point, :func:`maglevkit.control.alternatives.operating_point`),
+so the bound holds to first order.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from scipy.linalg import expm
 
+from maglevkit.control import alternatives
 from maglevkit.control.design import (
     closed_loop,
     controller_statespace,
     plant_statespace,
     sampled_plant,
 )
+from maglevkit.export.affine import AFFINE_LAWS
 from maglevkit.plant import kernels
 
 #: s: the closed loop's pulse responses are summed over this long (they have decayed).
@@ -91,8 +96,7 @@ def sil_bound(
     rig : maglevkit.plant.Rig
         The board's rig.
     controller : maglevkit.control.base.Controller
-        The designed controller (a law with an exact state-space model when a term beyond
-        the base applies: :func:`maglevkit.control.design.controller_statespace`).
+        The designed controller.
     setpoint : float
         m.
     tau : float
@@ -100,6 +104,12 @@ def sil_bound(
     u_sil, z_sil : numpy.ndarray (n,), optional
         SIL's command, A, and true position, m, at each sample (no-delay mode only;
         without ``z_sil`` every step counts).
+
+    Returns
+    -------
+    float
+        m; ``inf`` when a term applies and the linearized closed loop is unstable (the
+        literal TDC on the MagnetoShield's 5 ms).
     """
     base = code_bound(rig, setpoint)
     compensated = float(rig.sensor_params()[kernels.SP.comp]) != 0.0
@@ -108,13 +118,17 @@ def sil_bound(
         return base
     lin = rig.linearize(setpoint)
     ts = float(rig.sample_time)
-    loop = closed_loop(controller, lin.a, lin.b, int(rig.delay_samples))
+    affine = controller.name in AFFINE_LAWS + alternatives.AFFINE
+    about = None if affine else alternatives.operating_point(controller, setpoint)
+    loop = closed_loop(controller, lin.a, lin.b, int(rig.delay_samples), about=about)
     a, c = np.asarray(loop.A), np.asarray(loop.C)
+    if np.max(np.abs(np.linalg.eigvals(a))) >= 1.0:
+        return math.inf  # the linearized loop diverges: no first-order bound
     steps = int(round(L1_HORIZON / ts))
     extra = 0.0
     if compensated:
         plant = sampled_plant(lin.a, lin.b, ts, int(rig.delay_samples))
-        k = controller_statespace(controller)
+        k = controller_statespace(controller, about=about)
         into = np.concatenate([(plant.B @ k.D[:, :1])[:, 0], k.B[:, 0]])
         extra += float(_pulse(a, c, into, steps).sum()) * 0.5 * base
     if at_once and u_sil is not None and len(u_sil):
