@@ -11,6 +11,7 @@ processes, one per core, while the caller goes on; the block ends when all are w
 from __future__ import annotations
 
 import contextlib
+import math
 import multiprocessing
 import os
 import re
@@ -207,10 +208,25 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
+#: The fixed layout of :func:`write_figure`, inches: the figure's title, a row of the
+#: legend, a panel's title, an x axis (ticks and label) below a panel, the left margin (y
+#: ticks and label; :data:`_LAYOUT_CHAR` per character of the widest tick name), the right.
+_LAYOUT = {"title": 0.4, "legend_row": 0.19, "panel_title": 0.32, "x_axis": 0.52,
+           "left": 0.8, "right": 0.15}
+_LAYOUT_CHAR = 0.072
+
+
 def _render(png: Path, panels: Sequence[Panel], title: str, dpi: int) -> None:
-    """Draw ``panels`` one above the other into the PNG ``png`` (:func:`write_figure`)."""
-    fig = Figure(figsize=(8.0, 1.6 + 2.5 * len(panels)), layout="constrained")
-    axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
+    """Draw ``panels`` one above the other into the PNG ``png`` (:func:`write_figure`).
+
+    The layout is fixed (:data:`_LAYOUT`), worked out from the figure's parts, not
+    measured: Matplotlib's constrained layout measured every text and took about half of
+    each figure's drawing time.
+    """
+    n = len(panels)
+    width, height = 8.0, 1.6 + 2.5 * n
+    fig = Figure(figsize=(width, height))
+    axes = fig.subplots(n, 1, squeeze=False)[:, 0]
     entries: dict = {}
     for ax, panel in zip(axes, panels, strict=True):
         _draw(ax, panel)
@@ -218,18 +234,32 @@ def _render(png: Path, panels: Sequence[Panel], title: str, dpi: int) -> None:
             handles, labels = ax.get_legend_handles_labels()
             for h, text in zip(handles, labels, strict=True):
                 entries.setdefault(text, h)  # one entry per text, for the whole figure
+    top = 0.08  # inches from the top edge down to the first panel's title
+    if title:
+        fig.suptitle(title, y=1.0 - top / height, va="top")
+        top += _LAYOUT["title"]
     if entries:
         longest = max(len(text) for text in entries)
+        ncol = max(1, min(len(entries), 4, 150 // (longest + 4)))
         fig.legend(
             entries.values(),
             entries.keys(),
-            loc="outside upper center",
-            ncol=max(1, min(len(entries), 4, 150 // (longest + 4))),
+            loc="upper center",
+            bbox_to_anchor=(0.5, 1.0 - top / height),
+            ncol=ncol,
             fontsize="small",
             frameon=False,
         )
-    if title:
-        fig.suptitle(title)
+        top += 0.1 + _LAYOUT["legend_row"] * math.ceil(len(entries) / ncol)
+    top += _LAYOUT["panel_title"]
+    names = max((max(map(len, p.yticklabels)) for p in panels if p.yticklabels), default=0)
+    left = max(_LAYOUT["left"], 0.45 + _LAYOUT_CHAR * names)
+    bottom = _LAYOUT["x_axis"] + 0.05
+    gap = _LAYOUT["x_axis"] + _LAYOUT["panel_title"]
+    axes_height = (height - top - bottom - gap * (n - 1)) / n
+    fig.subplots_adjust(left=left / width, right=1.0 - _LAYOUT["right"] / width,
+                        top=1.0 - top / height, bottom=bottom / height,
+                        hspace=gap / axes_height)
     with atomic_path(png) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png")
 
