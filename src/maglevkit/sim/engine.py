@@ -30,11 +30,21 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from maglevkit import memory
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.plant.kernels import MODE_CURRENT, PP, SP, actuate, kind_measure, measure_many
+from maglevkit.plant.kernels import (
+    HALL_SENSOR,
+    MODE_CURRENT,
+    PP,
+    SENSOR_HALL,
+    SP,
+    actuate,
+    kind_measure,
+    measure_many,
+)
 from maglevkit.sim.metrics import Metrics, step_metrics
 from maglevkit.sim.outcomes import classify
 from maglevkit.sim.scenario import Scenario, sample_index
@@ -43,6 +53,9 @@ from maglevkit.sim.trajectory import CHANNELS, OUTCOMES, Trajectory
 from maglevkit.validate import in_range, integer, positive
 
 _Z, _Y, _V, _I, _U, _Q, _R, _XM, _VM = range(len(CHANNELS))
+
+#: Entries of a Hall sensor's vector (the head and its block).
+_HALL_LENGTH = HALL_SENSOR.stop
 
 #: Bytes of full-resolution samples per chunk of a batch (a batch runs in chunks of runs).
 CHUNK_BYTES = 64_000_000
@@ -151,7 +164,8 @@ class InputArgs(NamedTuple):
     force: np.ndarray
     #: Added mass, kg, (1, T) or (m, T).
     mass: np.ndarray
-    #: Sensor noise, V, (1, T) or (m, T).
+    #: Sensor noise, V, (T, m): sample-major, so that a sample's noise of the runs is
+    #: contiguous.
     noise: np.ndarray
     #: Each run's position, m, and velocity, m/s, at t = 0, (m,).
     z0: np.ndarray
@@ -187,7 +201,8 @@ def _finite_or(x, fallback):
 def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     """The time loop of the m runs of a chunk, all runs at each sample (steps 1-5 above).
 
-    At each sample, a pass over the runs measures, a second runs the
+    At each sample, a pass over the runs measures (for a batch read through a Hall sensor
+    and a quantizing A/D, ``HALL_READINGS``: :func:`_hall_readings`), a second runs the
     controller, actuates and records (one run at a time: the controller's kernel updates
     its state row); then :func:`~maglevkit.sim.stepper.advance_runs` integrates every run
     over the interval, runs innermost (vectorized). A run that stops is skipped by the
@@ -235,18 +250,22 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     alive = np.ones(m, dtype=np.bool_)
     stop[:] = n_t
     y = np.zeros(m)
-    per_run_noise = noise.shape[0] == m
     sensor = sp[SP.kind]
     adc_on = sp[SP.adc_on] != 0.0
+    hall_adc = sensor == SENSOR_HALL and adc_on
     current_source = pp[PP.mode] == MODE_CURRENT  # derivs' coil law (a lag when tau > 0)
     shared_p = P.shape[0] == 1
     p0 = P[0]
     for j in range(n_t):
         slot = j % (delay + 1)  # the command's slot in a run's delay line
         due = (j + 1) % (delay + 1)  # the slot of the command applied now
-        for k in range(m):
-            row = k if per_run_noise else 0
-            y[k] = kind_measure(sensor, adc_on, sp, z[k], i[k], noise[row, j], u[k]) + spike[0, j]
+        noise_j = noise[j]
+        spike_j = spike[0, j]
+        if hall_adc and m > 1:
+            HALL_READINGS(sp, z, i, noise_j, u, spike_j, y)  # noqa: F821 (compiled_loop's)
+        else:
+            for k in range(m):
+                y[k] = kind_measure(sensor, adc_on, sp, z[k], i[k], noise_j[k], u[k]) + spike_j
         for k in range(m):
             if not alive[k]:
                 continue
@@ -301,6 +320,9 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
 #: (:func:`compiled_loop`).
 _LOOPS: dict[Any, Any] = {}
 
+#: The batch's Hall readings compiled in this process (:func:`_compiled_readings`).
+_READINGS: dict[str, Any] = {}
+
 #: The folders whose modules the compiled loop is made of (the controllers' kernels, the
 #: plant's kernels, the integrator and this module).
 _LOOP_SOURCES = ("control", "plant", "sim")
@@ -310,6 +332,31 @@ def _sources_stamp(files: list[Path]) -> str:
     """A digest of the modification times and sizes of ``files``."""
     stats = [(str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files]
     return hashlib.sha1(repr(stats).encode()).hexdigest()[:12]
+
+
+def _hall_readings(sp, z, i, noise, u, spike, y):
+    """Step 1 for the m runs of a batch read through a Hall sensor and a quantizing A/D
+    (the paper's chain): each run's reading, m, into ``y`` (m,), from its ``z``, ``i``,
+    last command ``u`` and ``noise`` V (m,), plus the shared ``spike``, m.
+
+    The same arithmetic as :func:`~maglevkit.plant.kernels.measure`, with the sensor
+    vector's entries taken into a tuple first: held in registers over the pass, which LLVM
+    then vectorizes (it does not hoist loads from ``sp`` past the stores into ``y``, which
+    might alias them). Compiled once, apart from the loop, for every kernel and law."""
+    head = to_fixed_tuple(sp, _HALL_LENGTH)
+    for k in range(z.size):
+        y[k] = kind_measure(SENSOR_HALL, True, head, z[k], i[k], noise[k], u[k]) + spike
+
+
+def _compiled_readings(stamp: str) -> Any:
+    """:func:`_hall_readings` compiled and cached under the digest ``stamp`` of the
+    modules it is made of (Numba's cache watches this module's file only)."""
+    if stamp not in _READINGS:
+        name = f"_hall_readings_{stamp}"
+        copy = types.FunctionType(_hall_readings.__code__, globals(), name)
+        copy.__qualname__ = name
+        _READINGS[stamp] = njit(nogil=True, error_model="numpy", cache=True)(copy)
+    return _READINGS[stamp]
 
 
 def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
@@ -339,7 +386,8 @@ def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
         own = Path(py.__code__.co_filename)
         stamp = _sources_stamp([*files, own]) if own.is_file() else None
         name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_law{law}_{stamp}")
-        scope = {**globals(), "control": kernel, "LAW": law}
+        scope = {**globals(), "control": kernel, "LAW": law,
+                 "HALL_READINGS": _compiled_readings(_sources_stamp(files))}
         copy = types.FunctionType(_loop.__code__, scope, name)
         copy.__qualname__ = name
         copy.__doc__ = _loop.__doc__
@@ -510,13 +558,13 @@ def simulate(
         rows = slice(first, min(first + chunk, n))
         m = rows.stop - rows.start
         sig = scenario.signals(ts, control_start, rows)
+        noise = np.zeros((n_t, m))  # without noise: pages of zeros, never written
         if noise_std > 0:
-            noise = np.empty((m, n_t))
-            for row, seed in zip(noise, seeds[rows].tolist(), strict=True):
+            draws = np.empty((m, n_t))  # each run's stream, then sample-major
+            for row, seed in zip(draws, seeds[rows].tolist(), strict=True):
                 np.random.default_rng(seed).standard_normal(out=row)
-            noise *= noise_std
-        else:
-            noise = np.zeros((1, n_t))
+            np.multiply(draws.T, noise_std, out=noise)
+            del draws
         out = np.zeros((len(CHANNELS), m, n_t))
         stop = np.empty(m, dtype=np.int64)
         p = params if params.shape[0] == 1 else params[rows]
