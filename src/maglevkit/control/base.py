@@ -40,12 +40,6 @@ def limit(u, lo, hi):
     return min(max(u, lo), hi)
 
 
-@njit
-def _update_batch(kernel, P, S, y, r, out):
-    for k in range(S.shape[0]):
-        out[k] = kernel(P[0] if P.shape[0] == 1 else P[k], S[k], y[k], r[k])
-
-
 class Controller:
     """Base class of every discrete-time controller.
 
@@ -200,9 +194,13 @@ class Controller:
         n = self._state.shape[0]
         y = np.ascontiguousarray(np.broadcast_to(np.asarray(y, dtype=float), (n,)))
         r = np.ascontiguousarray(np.broadcast_to(np.asarray(r, dtype=float), (n,)))
-        out = np.empty(n)
-        _update_batch(type(self).kernel, self.params, self._state, y, r, out)
-        return out
+        # The kernel is called from Python, run by run: a compiled loop that takes the
+        # kernel as an argument is not kept by Numba's cache, and compiled afresh in every
+        # process it cost 0.3-0.4 s at the first update.
+        kernel, p, s = type(self).kernel, self.params, self._state
+        return np.array([
+            kernel(p[0] if p.shape[0] == 1 else p[k], s[k], y[k], r[k]) for k in range(n)
+        ])
 
     def copy(self) -> Controller:
         """An independent copy, state included."""
