@@ -400,6 +400,25 @@ def sample_bytes(n_runs: int, n_samples: int) -> float:
     return float(BYTES_PER_SAMPLE) * n_runs * n_samples
 
 
+def _noise(seeds: np.ndarray, n_t: int, std: float) -> np.ndarray:
+    """The sensor noise of runs seeded ``seeds`` (m,), V, (n_t, m) sample-major: each run's
+    stream of ``default_rng(seed).standard_normal`` times ``std`` (zeros when ``std`` is 0)."""
+    m = seeds.size
+    if std <= 0:
+        return np.zeros((n_t, m))  # pages of zeros, never written
+    if m == 1:  # a run's stream is already sample-major: drawn in place
+        noise = np.empty((n_t, 1))
+        np.random.default_rng(int(seeds[0])).standard_normal(out=noise[:, 0])
+        noise *= std
+        return noise
+    draws = np.empty((m, n_t))  # each run's stream, then sample-major
+    for row, seed in zip(draws, seeds.tolist(), strict=True):
+        np.random.default_rng(seed).standard_normal(out=row)
+    noise = np.empty((n_t, m))
+    np.multiply(draws.T, std, out=noise)
+    return noise
+
+
 def _joined(parts: list[np.ndarray]) -> np.ndarray:
     """The chunks' rows of one channel as one array (a single chunk is not copied)."""
     return parts[0] if len(parts) == 1 else np.concatenate(parts)
@@ -558,14 +577,11 @@ def simulate(
         rows = slice(first, min(first + chunk, n))
         m = rows.stop - rows.start
         sig = scenario.signals(ts, control_start, rows)
-        noise = np.zeros((n_t, m))  # without noise: pages of zeros, never written
-        if noise_std > 0:
-            draws = np.empty((m, n_t))  # each run's stream, then sample-major
-            for row, seed in zip(draws, seeds[rows].tolist(), strict=True):
-                np.random.default_rng(seed).standard_normal(out=row)
-            np.multiply(draws.T, noise_std, out=noise)
-            del draws
-        out = np.zeros((len(CHANNELS), m, n_t))
+        noise = _noise(seeds[rows], n_t, noise_std)
+        # Every sample of the channels is written by the loop; a reading's fallback at
+        # j = 0 is the zero of sample 0. The model's channels only with a model.
+        out = np.empty((len(CHANNELS) if model.present else _XM, m, n_t))
+        out[:, :, 0] = 0.0
         stop = np.empty(m, dtype=np.int64)
         p = params if params.shape[0] == 1 else params[rows]
         inputs = InputArgs(
