@@ -270,9 +270,12 @@ class Scenario:
         for t0, t1, value in self.reference_events(control_start):
             j0 = sample_index(t0, sample_time)
             level = reference[:, j0 - 1 : j0] if j0 > 0 else np.zeros((1, 1))
-            share = np.clip((t - t0) / (t1 - t0), 0.0, 1.0) if t1 > t0 else 1.0
+            after = int(np.searchsorted(t, t0 - tol))  # t >= t0 - tol from here on
+            share = np.clip((t[after:] - t0) / (t1 - t0), 0.0, 1.0) if t1 > t0 else 1.0
             new = level + (cut(value) - level) * share
-            reference = np.where(t >= t0 - tol, new, reference)
+            if new.shape[0] > reference.shape[0]:  # a per-run level: one row per run
+                reference = np.repeat(reference, new.shape[0], axis=0)
+            reference[:, after:] = new
 
         spike = np.zeros((1, n_samples))
         for when, amplitude in self.spikes:
