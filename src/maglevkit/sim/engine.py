@@ -19,6 +19,7 @@ the full-resolution samples; see ``docs/simulation.md`` for the definitions.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import re
@@ -400,17 +401,35 @@ def sample_bytes(n_runs: int, n_samples: int) -> float:
     return float(BYTES_PER_SAMPLE) * n_runs * n_samples
 
 
+#: The longest stream of a run alone that :func:`_stream` keeps, samples (1 MB).
+_STREAM_KEPT = 2**17
+
+
+def _stream(seed: int, n_t: int) -> np.ndarray:
+    """``default_rng(seed).standard_normal(n_t)``, (n_t,) read-only; the last one of at most
+    :data:`_STREAM_KEPT` samples is kept, so a run repeated with the same seed (a design
+    loop, a benchmark) does not draw it again (the draws cost 13 ns a sample)."""
+    if n_t > _STREAM_KEPT:
+        return np.random.default_rng(seed).standard_normal(n_t)
+    return _kept_stream(seed, n_t)
+
+
+@functools.lru_cache(maxsize=1)
+def _kept_stream(seed: int, n_t: int) -> np.ndarray:
+    """:func:`_stream`'s kept draws."""
+    draws = np.random.default_rng(seed).standard_normal(n_t)
+    draws.flags.writeable = False
+    return draws
+
+
 def _noise(seeds: np.ndarray, n_t: int, std: float) -> np.ndarray:
     """The sensor noise of runs seeded ``seeds`` (m,), V, (n_t, m) sample-major: each run's
     stream of ``default_rng(seed).standard_normal`` times ``std`` (zeros when ``std`` is 0)."""
     m = seeds.size
     if std <= 0:
         return np.zeros((n_t, m))  # pages of zeros, never written
-    if m == 1:  # a run's stream is already sample-major: drawn in place
-        noise = np.empty((n_t, 1))
-        np.random.default_rng(int(seeds[0])).standard_normal(out=noise[:, 0])
-        noise *= std
-        return noise
+    if m == 1:  # a run's stream is already sample-major
+        return np.multiply(_stream(int(seeds[0]), n_t)[:, None], std)
     draws = np.empty((m, n_t))  # each run's stream, then sample-major
     for row, seed in zip(draws, seeds.tolist(), strict=True):
         np.random.default_rng(seed).standard_normal(out=row)
