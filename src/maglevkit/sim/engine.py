@@ -583,7 +583,8 @@ def simulate(
             f"{z_init[outside][0]:g}"
         )
     ctrl = controller.copy()
-    starts, which = np.unique(z_init, return_inverse=True)  # one reading per start position
+    # One reading per start position (a run alone: its own).
+    starts, which = (z_init, [0]) if n == 1 else np.unique(z_init, return_inverse=True)
     rest = np.zeros(starts.size)
     ctrl.reset(n, measure_many(sp, starts, rest, rest, rest)[which])
     states = ctrl.state
