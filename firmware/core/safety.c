@@ -102,16 +102,25 @@ static FS_COLD fs_command command_rules(const fs_limits *lim, float heat_before,
     return out;
 }
 
-/* Whether code counts at the stop with the command of key i_key held: two integer
- * comparisons with the code's band. */
-static FS_INLINE uint8_t at_stop(const fs_stop *stop, uint16_t code, int32_t i_key)
+/* A stop rule's up/down count after the sample code with the command of key i_key held:
+ * integer comparisons with the code's band. Counting (count_lo <= key <= hi) adds one; at
+ * the stop without counting (at_lo <= key < count_lo) takes one back, down to 0; away
+ * from the stop the count restarts at 0. */
+static FS_INLINE uint16_t stop_run(const fs_stop *stop, uint16_t run, uint16_t code,
+                                   int32_t i_key)
 {
     const uint16_t k = (uint16_t)(code - stop->first); /* a code below first wraps */
     if (k >= stop->count) {
-        return 0;
+        return 0u;
     }
     const fs_band *b = &stop->bands[k];
-    return i_key >= FS_ROM_I32(&b->lo) && i_key <= FS_ROM_I32(&b->hi);
+    if (i_key > FS_ROM_I32(&b->hi) || i_key < FS_ROM_I32(&b->at_lo)) {
+        return 0u;
+    }
+    if (i_key >= FS_ROM_I32(&b->count_lo)) {
+        return (uint16_t)(run + 1u);
+    }
+    return run > 0u ? (uint16_t)(run - 1u) : 0u;
 }
 
 /* The key of +inf: a larger key is a positive NaN's. */
@@ -137,13 +146,11 @@ uint8_t fs_check(const fs_limits *lim, const fs_stops *stops, fs_state *s, uint1
         return trip(FS_FROZEN, write);
     }
     const int32_t i_key = fs_order_key(s->command);
-    const uint16_t support_run =
-        at_stop(&stops->support, code, i_key) ? (uint16_t)(s->support_run + 1u) : 0u;
+    const uint16_t support_run = stop_run(&stops->support, s->support_run, code, i_key);
     if (support_run > lim->stop_samples) {
         return trip(FS_AT_SUPPORT, write);
     }
-    const uint16_t face_run =
-        at_stop(&stops->face, code, i_key) ? (uint16_t)(s->face_run + 1u) : 0u;
+    const uint16_t face_run = stop_run(&stops->face, s->face_run, code, i_key);
     if (face_run > lim->stop_samples) {
         return trip(FS_AT_FACE, write);
     }

@@ -49,7 +49,7 @@ typedef struct {
     float span_lo, span_hi;   /* codes the healthy rig can produce (inclusive) */
     float window_lo, window_hi; /* codes of the calibrated window */
     uint16_t frozen_samples;  /* repeats of one code allowed; 0: rule off */
-    uint16_t stop_samples;    /* samples allowed at a stop while the command holds it there */
+    uint16_t stop_samples;    /* largest up/down count allowed at a stop */
     float support_code, support_slope, support_width; /* codes, codes/A, codes */
     float support_current;    /* A: above it the magnet lifts off the support */
     float face_code, face_slope, face_width; /* codes, codes/A, codes */
@@ -59,11 +59,12 @@ typedef struct {
     float budget;             /* A^2 s: the I^2t budget above the continuous rating */
 } fs_limits;
 
-/* One A/D code's stop band: the commands i, as fs_order_key()s, with which the code
- * counts at the stop (|code - (at + slope i)| <= width and i > hold in rt/safety.py's
- * double arithmetic on these float limits): lo <= key(i) <= hi (lo > hi: none). */
+/* One A/D code's stop band: the commands i, as fs_order_key()s, with which the code is
+ * at the stop (|code - (at + slope i)| <= width in rt/safety.py's double arithmetic on
+ * these float limits): at_lo <= key(i) <= hi (at_lo > hi: never), and with which it
+ * counts there (also i > hold): count_lo <= key(i) <= hi (count_lo > hi: never). */
 typedef struct {
-    int32_t lo, hi;
+    int32_t at_lo, count_lo, hi;
 } fs_band;
 
 /* A stop's bands for the codes first .. first + count - 1 (in flash on the AVR, FS_ROM);
@@ -82,8 +83,8 @@ typedef struct {
 typedef struct {
     int32_t last_code;    /* the previous sample's code (-1 before the first) */
     uint16_t same_run;    /* consecutive samples that read last_code */
-    uint16_t support_run; /* consecutive samples at the support with lifting current */
-    uint16_t face_run;    /* consecutive samples at the face with holding current */
+    uint16_t support_run; /* up/down count at the support: +1 with lifting current, -1 */
+    uint16_t face_run;    /* without (not below 0), 0 away; the same at the face */
     float heat;           /* A^2 s spent above the continuous rating */
     float command;        /* A: the command written at the previous sample */
     /* Computed from the limits once, by fs_init, so a healthy sample takes no float work:

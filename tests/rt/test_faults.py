@@ -7,6 +7,7 @@ called once, the log's length, and the exit status.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -235,3 +236,34 @@ def test_a_signal_before_the_first_sample(designed):
     assert log.stop_reason == "terminated" and log.time.size == 0 and io.reads == 0
     assert io.last_write == 0.0 and io.closes == 1
     assert exits.for_reason(log.stop_reason) == exits.SIGTERM
+
+
+def test_a_magnetoshield_sensor_pinned_at_the_grounds_reading():
+    """The MagnetoShield's sensor pinned at its lowest output reads as the support (the
+    magnet flies to the face). The PD holds the current just above the lift-off current
+    and the noise dips it below on some samples: counting the samples at the support from
+    the log by the rule's statement (up with the current above the hold current, down
+    without, 0 off the support), the trip is the first sample where the count passes
+    stop_samples; a count that restarted on every dip would never have got there."""
+    rig = Rig.from_toml(Path(__file__).parents[2] / "examples" / "rigs" / "magnetoshield.toml")
+    clock = FakeClock()
+    io = FaultyIO(SimulatedIO(rig, clock, seed=1), rig, clock, parse_faults("sensor-low@2"))
+    lim = safety.limits(rig)
+    log = run(controllers(rig, None)["pd"], io, rig,
+              lambda t: 3.5e-3 if t >= rig.control_start else 0.0, 5.0, clock=clock,
+              limits=lim)
+    assert log.stop_reason == "at_support" and io.z == rig.stops.z_max
+    assert log.command[-1] == 0.0 and io.last_write == 0.0 and io.closes == 1
+    codes = np.array([safety.reading_code(rig.sensor_params(), v) for v in log.raw])
+    current = np.r_[0.0, log.command[:-1]]  # the coil current while each reading was taken
+    at = np.abs(codes - (lim.support_code + lim.support_slope * current)) <= lim.support_width
+    counts = at & (current > lim.support_current)
+    run_now, ups = 0, []
+    for a, c in zip(at, counts, strict=True):
+        ups.append(run_now := (run_now + 1 if c else max(run_now - 1, 0)) if a else 0)
+    ups = np.array(ups)
+    assert np.argmax(ups > lim.stop_samples) == len(ups) - 1  # the trip: the first to pass
+    assert np.all(at[io.fault_read - 1:]) and not np.all(counts[io.fault_read - 1:])
+    after = counts[io.fault_read - 1:]
+    streaks = np.diff(np.r_[-1, np.flatnonzero(~after), after.size]) - 1
+    assert np.max(streaks) < lim.stop_samples  # no stop_samples counts in a row

@@ -142,6 +142,24 @@ def test_the_papers_tdc_stops_at_the_face(capsys, tmp_path):
     assert log.stop_reason == "at_face" and log.command[-1] == 0.0 and log.time[-1] < 4.0
 
 
+def test_a_magnetoshield_sensor_pinned_at_the_grounds_reading_trips_at_support(capsys, tmp_path):
+    """The MagnetoShield's sensor pinned at its lowest output reads as the magnet on its
+    support while the magnet flies to the face; the PD then holds only 0.08 mA above the
+    lift-off current, and noise dips it below that: the up/down count still trips."""
+    rig = Path(__file__).parents[2] / "examples" / "rigs" / "magnetoshield.toml"
+    out = tmp_path / "run.csv"
+    argv = ["run", "--rig", str(rig), "--controller", "pd", "--setpoint", "3.5",
+            "--duration", "4", "--driver", "fault:sensor-low@1.5", "--out", str(out), *CALM]
+    assert main(argv) == exits.SAFETY_STOP
+    captured = capsys.readouterr()
+    assert "stop: at_support" in captured.err
+    assert "final true position (simulated rig): 5.0000" in captured.out
+    log = RunLog.load(out)
+    assert log.stop_reason == "at_support" and log.command[-1] == 0.0
+    # at least the 1.5 s of stop_time after the fault, and before the run's end
+    assert 1.5 + 1.5 <= log.time[-1] < 4.0
+
+
 def test_help_lists_the_exit_statuses(capsys):
     with pytest.raises(SystemExit):
         main(["run", "--help"])

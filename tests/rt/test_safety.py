@@ -135,6 +135,39 @@ def test_stuck_at_a_stop_trips_only_with_a_command_that_holds_it_there(stop):
     assert _run(LIM, broken, [above] * len(broken))[0] == "ok"
 
 
+@pytest.mark.parametrize("stop", ["support", "face"])
+def test_the_stop_count_goes_down_on_a_dip_and_restarts_off_the_stop(stop):
+    """The up/down rule as stated: a sample at the stop counts up with the held command
+    above the hold current, takes one back at or below it (not below 0), and restarts
+    the count at 0 away from the stop."""
+    n = LIM.stop_samples
+    hold = getattr(LIM, f"{stop}_current")
+    above, below = hold + 0.02, hold - 0.02
+    code = getattr(LIM, f"{stop}_code") + getattr(LIM, f"{stop}_slope") * above
+    codes = [code + (k % 2) for k in range(n + 20)]  # alternate: no frozen trip
+
+    def counts(commands, codes=codes):
+        """The count after each sample (the command held is the previous sample's)."""
+        state, out = initial_state(), []
+        for c, u in zip(codes, commands, strict=False):
+            state, reason, _ = check(LIM, state, c, u, TS)
+            out.append(getattr(state, f"{stop}_run") if reason == 0 else reason)
+        return out
+
+    # Sample 0 holds 0 A (below): 0, not -1. Samples 1..10 count up; sample 11 holds the
+    # dip: one back, 9; then up again.
+    dip = [above] * 10 + [below] + [above] * (n + 9)
+    seen = counts(dip)
+    assert seen[:14] == [0, *range(1, 11), 9, 10, 11]
+    # Without the dip the (n + 1)-th count trips at sample n + 1; the dip costs two samples.
+    assert _run(LIM, codes, [above] * len(codes))[:2] == (f"at_{stop}", n + 1)
+    assert _run(LIM, codes, dip)[:2] == (f"at_{stop}", n + 3)
+    # Off the stop for one sample: the count restarts from 0.
+    away = codes[:11] + [MID] + codes[12:]
+    assert counts([above] * len(away), away)[9:14] == [9, 10, 0, 1, 2]
+    assert _run(LIM, away, [above] * len(away))[:2] == (f"at_{stop}", n + 12)
+
+
 def test_commands_are_clamped_and_a_bad_command_trips():
     for u, write in ((5.0, 2.0), (-5.0, -2.0), (0.4, 0.4)):
         assert check(LIM, initial_state(), MID, u, TS)[1:] == (0, write)

@@ -13,6 +13,7 @@ a board's reading is a whole A/D code, so the C has no bad_reading rule to compa
 
 import ctypes
 import functools
+import itertools
 import math
 import shutil
 import subprocess
@@ -54,7 +55,7 @@ class CState(ctypes.Structure):
 
 
 class CBand(ctypes.Structure):
-    _fields_ = [("lo", ctypes.c_int32), ("hi", ctypes.c_int32)]
+    _fields_ = [("at_lo", ctypes.c_int32), ("count_lo", ctypes.c_int32), ("hi", ctypes.c_int32)]
 
 
 class CStop(ctypes.Structure):
@@ -115,7 +116,7 @@ def c_stops(lim):
     arrays, stops = [], []
     for stop in stop_bands.STOPS:
         first, bands = stop_bands.stop_bands(lim, stop)
-        array = (CBand * max(len(bands), 1))(*(CBand(lo, hi) for lo, hi in bands))
+        array = (CBand * max(len(bands), 1))(*(CBand(*band) for band in bands))
         arrays.append(array)
         stops.append(CStop(first, len(bands), ctypes.cast(array, ctypes.POINTER(CBand))))
     return CStops(*stops), arrays
@@ -285,13 +286,14 @@ def _state_commands(lim):
 
 
 def _band_edges(lim):
-    """For each code in a stop band, the commands at the band's edges and beside them."""
+    """For each code in a stop band, the commands at the band's edges and beside them:
+    where the code comes to the stop, where it starts to count there, where it leaves."""
     edges = {}
+    peak = lim.peak_current
     for stop in stop_bands.STOPS:
         first, bands = stop_bands.stop_bands(lim, stop)
-        for k, (lo, hi) in enumerate(bands):
-            keys = [lo - 1, lo, hi, hi + 1] if lo <= hi else []
-            peak = lim.peak_current
+        for k, (at_lo, count_lo, hi) in enumerate(bands):
+            keys = [at_lo - 1, at_lo, count_lo - 1, count_lo, hi, hi + 1] if at_lo <= hi else []
             edges.setdefault(first + k, []).extend(
                 i for i in map(stop_bands.key_float, keys) if -peak <= i <= peak)
     return edges
@@ -300,11 +302,12 @@ def _band_edges(lim):
 @pytest.mark.parametrize("case", EVERY_CODE)
 def test_every_code_takes_the_decisions_of_python(c_check, case):
     """Every A/D code from 0 past the top, with states that hold each command of a grid
-    and, for a code in a stop band, the commands at the band's edges and beside them: at
-    the stop counts' trip edge or below it, on a repeat at the frozen rule's edge or not,
-    with heat spent or not; this sample's command cycles through the command rules' edges.
-    The C and Python take the same decision, write the same command and keep the same
-    counts at every one."""
+    and, for a code in a stop band, the commands at the band's edges and beside them
+    (where it comes to the stop, starts to count, leaves), each with the stop counts at
+    0, 1, one below the trip edge and at it (so a count goes up, down, to 0 and trips); on
+    a repeat at the frozen rule's edge or not, with heat spent or not; this sample's
+    command cycles through the command rules' edges. The C and Python take the same
+    decision, write the same command and keep the same counts at every one."""
     rig, options = EVERY_CODE[case]
     rig = Rig.from_toml(rig) if isinstance(rig, type(MAGNETOSHIELD)) else rig
     lim = stop_bands.board_limits(safety.limits(rig, options))
@@ -321,10 +324,10 @@ def test_every_code_takes_the_decisions_of_python(c_check, case):
     top = int(lim.adc_top) + 3
     n = 0
     seen = set()
+    runs = sorted({0, 1, lim.stop_samples - 1, lim.stop_samples})
     for code in range(top):
-        for i in grid + edges.get(code, []):
+        for i, run in itertools.product(grid + edges.get(code, []), runs):
             n += 1
-            run = lim.stop_samples if n % 2 else 0
             repeat = n % 3 == 0
             same = lim.frozen_samples if repeat else 1
             last = code if repeat else code - 1

@@ -1,13 +1,16 @@
 """The stop rules of :func:`maglevkit.rt.safety.check` as integer thresholds for the board.
 
-A reading counts at a stop when ``|code - (at + slope i)| <= width`` and ``i > hold``
-(``i`` the command written at the previous sample). For one A/D code that holds for one
-range of commands, and the board holds its limits and commands in float, so that range is
-one range of float bit patterns (:func:`order_key`, ``fs_order_key`` in
-``firmware/core/safety.c``). :func:`stop_bands` finds it for every code a command within
-``+-peak_current`` can put at the stop, by bisection on :func:`maglevkit.rt.safety.check`
-itself with the limits as the board has them (:func:`board_limits`); ``fs_check`` then
-takes the stop rules with two integer comparisons, exactly as ``check`` takes them.
+A reading is at a stop when ``|code - (at + slope i)| <= width``, and counts there when
+also ``i > hold`` (``i`` the command written at the previous sample); the rule's up/down
+count goes up one when it counts, down one when it is at the stop without counting, and
+to 0 when it is not at the stop. For one A/D code each of these holds for one range of
+commands, the counting range the top of the other, and the board holds its limits and
+commands in float, so each is one range of float bit patterns (:func:`order_key`,
+``fs_order_key`` in ``firmware/core/safety.c``). :func:`stop_bands` finds both for every
+code a command within ``+-peak_current`` can put at the stop, by bisection on
+:func:`maglevkit.rt.safety.check` itself with the limits as the board has them
+(:func:`board_limits`); ``fs_check`` then takes the stop rules with integer comparisons,
+exactly as ``check`` takes them.
 """
 
 from __future__ import annotations
@@ -24,6 +27,9 @@ STOPS = ("support", "face")
 
 #: The largest A/D code the board's ``uint16_t`` holds.
 CODE_MAX = 2**16 - 1
+
+#: The band of a code that is never at the stop.
+_NEVER = (1, 1, 0)
 
 
 def board_limits(lim: safety.Limits) -> safety.Limits:
@@ -46,12 +52,19 @@ def key_float(key: int) -> float:
     return struct.unpack("<f", struct.pack("<i", bits))[0]
 
 
-def _at_stop(lim: safety.Limits, stop: str, code: int, key: int) -> bool:
-    """Whether ``check`` counts ``code`` at ``stop`` with the command of key ``key`` held."""
-    state = safety.State(command=key_float(key))
-    after, reason, _ = safety.check(lim, state, float(code), 0.0, lim.sample_time)
-    assert reason == 0, (code, key, reason)  # a passing code, one sample at the stop
-    return getattr(after, f"{stop}_run") == 1
+#: The up/down count the probes start from: :func:`_stop_step` reads what a sample did
+#: to it (3: counted, 1: at the stop below the counting range, 0: not at the stop).
+_PROBE_RUN = 2
+
+
+def _stop_step(lim: safety.Limits, stop: str, code: int, key: int) -> int:
+    """What ``check`` does to ``stop``'s count from :data:`_PROBE_RUN` on the reading
+    ``code`` with the command of key ``key`` held: the count after the sample."""
+    probe = lim._replace(stop_samples=CODE_MAX)  # the probe's count never trips
+    state = safety.State(support_run=_PROBE_RUN, face_run=_PROBE_RUN, command=key_float(key))
+    after, reason, _ = safety.check(probe, state, float(code), 0.0, lim.sample_time)
+    assert reason == 0, (code, key, reason)  # a passing code
+    return getattr(after, f"{stop}_run")
 
 
 def _edge(inside, key_in: int, key_out: int) -> int:
@@ -68,9 +81,10 @@ def _edge(inside, key_in: int, key_out: int) -> int:
     return key_in
 
 
-def _band(lim: safety.Limits, stop: str, code: int) -> tuple[int, int] | None:
-    """The keys ``(lo, hi)`` of the commands within ``+-peak_current`` with which ``code``
-    counts at ``stop``, or None."""
+def _band(lim: safety.Limits, stop: str, code: int) -> tuple[int, int, int] | None:
+    """The keys ``(at_lo, count_lo, hi)`` of the commands within ``+-peak_current``
+    with which ``code`` is at ``stop`` (``at_lo .. hi``) and counts there
+    (``count_lo .. hi``; ``count_lo > hi``: never), or None when it is never at it."""
     peak = lim.peak_current
     lo, hi = order_key(-peak), order_key(peak)
     at, slope = getattr(lim, f"{stop}_code"), getattr(lim, f"{stop}_slope")
@@ -81,14 +95,19 @@ def _band(lim: safety.Limits, stop: str, code: int) -> tuple[int, int] | None:
     tries = [float(np.float32(min(max(centre, -peak), peak))), peak, -peak,
              key_float(order_key(hold) + 1)]
     keys = [order_key(i) for i in tries if -peak <= i <= peak]
-    inside = next((k for k in keys if _at_stop(lim, stop, code, k)), None)
-    if inside is None:
-        return None
+
+    def at_stop(k: int) -> bool:
+        return _stop_step(lim, stop, code, k) != 0
 
     def counts(k: int) -> bool:
-        return _at_stop(lim, stop, code, k)
+        return _stop_step(lim, stop, code, k) == _PROBE_RUN + 1
 
-    return _edge(counts, inside, lo), _edge(counts, inside, hi)
+    inside = next((k for k in keys if at_stop(k)), None)
+    if inside is None:
+        return None
+    at_lo, at_hi = _edge(at_stop, inside, lo), _edge(at_stop, inside, hi)
+    count_lo = _edge(counts, at_hi, at_lo) if counts(at_hi) else at_hi + 1
+    return at_lo, count_lo, at_hi
 
 
 def pass_range(lim: safety.Limits) -> tuple[int, int]:
@@ -100,11 +119,12 @@ def pass_range(lim: safety.Limits) -> tuple[int, int]:
     return max(lo, 0), min(hi, top)
 
 
-def stop_bands(lim: safety.Limits, stop: str) -> tuple[int, list[tuple[int, int]]]:
+def stop_bands(lim: safety.Limits, stop: str) -> tuple[int, list[tuple[int, int, int]]]:
     """``(first, bands)``: for the codes ``first, first + 1, ...`` that pass the rail, span
-    and window rules, the command keys ``(lo, hi)`` with which each counts at ``stop``
-    (``lo > hi``: none) under the board's limits ``lim`` (:func:`board_limits`); every other
-    code is at ``stop`` with no command within ``+-peak_current``. Empty: none is."""
+    and window rules, the command keys ``(at_lo, count_lo, hi)`` with which each is at
+    ``stop`` (``at_lo .. hi``) and counts there (``count_lo .. hi``), ``at_lo > hi``: never
+    at it, under the board's limits ``lim`` (:func:`board_limits`); every other code is
+    at ``stop`` with no command within ``+-peak_current``. Empty: none is."""
     first, last = pass_range(lim)
     at, slope = getattr(lim, f"{stop}_code"), getattr(lim, f"{stop}_slope")
     reach = abs(slope) * lim.peak_current + getattr(lim, f"{stop}_width") + 2.0
@@ -113,7 +133,7 @@ def stop_bands(lim: safety.Limits, stop: str) -> tuple[int, list[tuple[int, int]
     if not found:
         return 0, []
     lo, hi = min(found), max(found)
-    return lo, [found.get(c, (1, 0)) for c in range(lo, hi + 1)]
+    return lo, [found.get(c, _NEVER) for c in range(lo, hi + 1)]
 
 
 def header_lines(lim: safety.Limits) -> list[str]:
@@ -122,7 +142,8 @@ def header_lines(lim: safety.Limits) -> list[str]:
     (one empty band when there is none, as C has no empty initializer)."""
     board = board_limits(lim)
     lines = ["/* The stop rules' bands (maglevkit.firmware.stop_bands): the command keys",
-             " * {lo, hi} with which each code from MR_<STOP>_FIRST on counts at the stop. */"]
+             " * {at_lo, count_lo, hi} with which each code from MR_<STOP>_FIRST on is at the",
+             " * stop (at_lo .. hi) and counts there (count_lo .. hi). */"]
     for stop in STOPS:
         first, bands = stop_bands(board, stop)
         name = stop.upper()
@@ -130,8 +151,9 @@ def header_lines(lim: safety.Limits) -> list[str]:
                   f"#define MR_{name}_CODES {len(bands)}u",
                   f"#define MR_{name}_BANDS {{ \\"]
         for k in range(0, max(len(bands), 1), 4):
-            row = bands[k : k + 4] or [(1, 0)]
-            lines.append("    " + ", ".join(f"{{{_i32(a)}, {_i32(b)}}}" for a, b in row) + ", \\")
+            row = bands[k : k + 4] or [_NEVER]
+            lines.append("    " + ", ".join(
+                "{" + ", ".join(_i32(x) for x in band) + "}" for band in row) + ", \\")
         lines += ["}", ""]
     return lines
 

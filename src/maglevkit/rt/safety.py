@@ -174,7 +174,8 @@ class Limits(NamedTuple):
     frozen_samples : int
         Consecutive repeats of one code allowed; 0 turns the rule off.
     stop_samples : int
-        Consecutive samples allowed at a stop with the command above its hold current.
+        The largest up/down count allowed at a stop (:func:`check`): samples at the stop
+        with the command above its hold current, less those at or below it.
     support_code, support_slope, support_width : float
         The reading with the magnet at the support is ``support_code + support_slope * i``
         codes at coil current i A, within ``support_width`` codes.
@@ -223,8 +224,9 @@ class State(NamedTuple):
     same_run : int
         How many consecutive samples read ``last_code``.
     support_run, face_run : int
-        Consecutive samples at the support / the face with the command above its hold
-        current.
+        The up/down count at the support / the face: up one on a sample at the stop with
+        the command above its hold current, down one (not below 0) on a sample at the
+        stop with the command at or below it, 0 on a sample away from the stop.
     heat : float
         The I^2t spent above the continuous rating, A^2 s (never below 0).
     command : float
@@ -284,18 +286,16 @@ def check(
     if limits.frozen_samples > 0 and same_run > limits.frozen_samples:
         return state, 15, 0.0
     i = state.command
-    at_support = (
-        abs(code - (limits.support_code + limits.support_slope * i)) <= limits.support_width
-        and i > limits.support_current
+    support_run = _stop_run(
+        state.support_run, code, i, limits.support_code, limits.support_slope,
+        limits.support_width, limits.support_current,
     )
-    support_run = state.support_run + 1 if at_support else 0
     if support_run > limits.stop_samples:
         return state, 16, 0.0
-    at_face = (
-        abs(code - (limits.face_code + limits.face_slope * i)) <= limits.face_width
-        and i > limits.face_current
+    face_run = _stop_run(
+        state.face_run, code, i, limits.face_code, limits.face_slope, limits.face_width,
+        limits.face_current,
     )
-    face_run = state.face_run + 1 if at_face else 0
     if face_run > limits.stop_samples:
         return state, 17, 0.0
     if not math.isfinite(command):
@@ -305,6 +305,20 @@ def check(
     if heat > limits.budget:
         return state, 19, 0.0
     return State(code, same_run, support_run, face_run, heat, write), 0, write
+
+
+def _stop_run(run: int, code: float, i: float, at: float, slope: float, width: float,
+              hold: float) -> int:
+    """A stop rule's up/down count after one sample (rules 16 and 17).
+
+    The reading ``code`` is at the stop when ``|code - (at + slope i)| <= width`` (codes,
+    ``i`` the held command, A); it counts when, in addition, ``i > hold`` A. Counting adds
+    one; at the stop without counting (the command dipped to the hold current or below)
+    takes one back, down to 0; away from the stop the count restarts at 0.
+    """
+    if abs(code - (at + slope * i)) > width:
+        return 0
+    return run + 1 if i > hold else max(run - 1, 0)
 
 
 def reading_code(sp: np.ndarray, volts: Any) -> float:
