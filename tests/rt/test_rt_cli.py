@@ -116,30 +116,33 @@ def test_a_module_that_fails_to_import(capsys, tmp_path, monkeypatch):
     _fails(capsys, [*BASE, "--driver", "badboard:Board"], "cannot import", "board library")
 
 
-def test_a_safety_stop_exits_3_and_keeps_the_log(capsys, tmp_path):
+def _safety_stop(capsys, tmp_path, argv, reason):
+    """Run ``maglev run argv --out CSV``: it must exit 3, name ``reason`` and keep a log that
+    ends with that reason and 0 A. Returns (captured output, the log)."""
     out = tmp_path / "run.csv"
-    argv = [*BASE, "--duration", "2", "--driver", "fault:nan@0.8", "--out", str(out), *CALM]
-    assert main(argv) == exits.SAFETY_STOP
+    assert main([*argv, "--out", str(out), *CALM]) == exits.SAFETY_STOP
     captured = capsys.readouterr()
+    assert f"stop: {reason}" in captured.err
+    log = RunLog.load(out)
+    assert log.stop_reason == reason and log.command[-1] == 0.0
+    return captured, log
+
+
+def test_a_safety_stop_exits_3_and_keeps_the_log(capsys, tmp_path):
+    argv = [*BASE, "--duration", "2", "--driver", "fault:nan@0.8"]
+    captured, log = _safety_stop(capsys, tmp_path, argv, "bad_reading")
     assert "stop: bad_reading: the reading was NaN" in captured.err
     assert "wrote" in captured.out
-    log = RunLog.load(out)
-    assert log.stop_reason == "bad_reading" and log.command[-1] == 0.0
     assert math.isnan(log.raw[-1]) and math.isnan(log.reading[-1])  # logged as NaN
     assert log.time[-1] == pytest.approx(0.8, abs=0.05)
 
 
 def test_the_papers_tdc_stops_at_the_face(capsys, tmp_path):
     """The first failure of the issue: TDC at 1.5 mm ends with the magnet on the coil."""
-    out = tmp_path / "run.csv"
-    argv = ["run", "--controller", "tdc", "--setpoint", "1.5", "--duration", "4",
-            "--out", str(out), *CALM]
-    assert main(argv) == exits.SAFETY_STOP
-    captured = capsys.readouterr()
-    assert "stop: at_face" in captured.err and "final true position (simulated rig): 5.0000" \
-        in captured.out
-    log = RunLog.load(out)
-    assert log.stop_reason == "at_face" and log.command[-1] == 0.0 and log.time[-1] < 4.0
+    argv = ["run", "--controller", "tdc", "--setpoint", "1.5", "--duration", "4"]
+    captured, log = _safety_stop(capsys, tmp_path, argv, "at_face")
+    assert "final true position (simulated rig): 5.0000" in captured.out
+    assert log.time[-1] < 4.0
 
 
 def test_a_magnetoshield_sensor_pinned_at_the_grounds_reading_trips_at_support(capsys, tmp_path):
@@ -147,15 +150,10 @@ def test_a_magnetoshield_sensor_pinned_at_the_grounds_reading_trips_at_support(c
     support while the magnet flies to the face; the PD then holds only 0.08 mA above the
     lift-off current, and noise dips it below that: the up/down count still trips."""
     rig = Path(__file__).parents[2] / "examples" / "rigs" / "magnetoshield.toml"
-    out = tmp_path / "run.csv"
     argv = ["run", "--rig", str(rig), "--controller", "pd", "--setpoint", "3.5",
-            "--duration", "4", "--driver", "fault:sensor-low@1.5", "--out", str(out), *CALM]
-    assert main(argv) == exits.SAFETY_STOP
-    captured = capsys.readouterr()
-    assert "stop: at_support" in captured.err
+            "--duration", "4", "--driver", "fault:sensor-low@1.5"]
+    captured, log = _safety_stop(capsys, tmp_path, argv, "at_support")
     assert "final true position (simulated rig): 5.0000" in captured.out
-    log = RunLog.load(out)
-    assert log.stop_reason == "at_support" and log.command[-1] == 0.0
     # at least the 1.5 s of stop_time after the fault, and before the run's end
     assert 1.5 + 1.5 <= log.time[-1] < 4.0
 

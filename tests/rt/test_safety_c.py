@@ -314,7 +314,11 @@ def test_every_code_takes_the_decisions_of_python(c_check, case):
     c_lim, c_stop, c_write = CLimits(*lim), c_stops(lim)[0], ctypes.c_float()
     fresh = CState()
     c_check.fs_init(ctypes.byref(c_lim), ctypes.byref(fresh))
-    nxt = lambda x: stop_bands.key_float(stop_bands.order_key(x) + 1)  # noqa: E731
+
+    def nxt(x):
+        """The next float above ``x``."""
+        return stop_bands.key_float(stop_bands.order_key(x) + 1)
+
     cool = min(lim.continuous_current, lim.peak_current)
     commands = [0.3, -0.3, cool, nxt(cool), -cool, -nxt(cool), lim.peak_current,
                 nxt(lim.peak_current), -nxt(lim.peak_current), 3 * lim.peak_current,
