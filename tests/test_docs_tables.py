@@ -12,13 +12,13 @@ from pathlib import Path
 import pytest
 
 from maglevkit.control.laws import law_tables
-from maglevkit.plant import kernels
+from maglevkit.plant import vectors
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 #: docs page -> (module named in the marker, the generated text).
 BLOCKS = {
-    "plant.md": ("maglevkit.plant.kernels", kernels.layout_tables),
+    "plant.md": ("maglevkit.plant.vectors", vectors.layout_tables),
     "control.md": ("maglevkit.control.laws", law_tables),
 }
 

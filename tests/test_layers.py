@@ -156,14 +156,11 @@ def function_imports(module: str) -> list[int]:
 
 @pytest.mark.parametrize("module", sorted(MODULES))
 def test_imports_at_module_level(module):
-    """Imports are at module level; the commands and the CLI import on use for start-up
-    time, each such import marked ``# lazy`` on the line above it or its group."""
+    """Imports are at module level; an import on use, for start-up time (the commands, the
+    CLI, and the plant's compiled kernels, magnetics and splines, which building or printing
+    a rig does without), is marked ``# lazy`` on the line above it or its group."""
     lines = MODULES[module].read_text(encoding="utf-8").splitlines()
-    found = function_imports(module)
-    if layer(module) < LAYERS["commands"]:
-        assert not found, f"{module}: imports inside functions at lines {found}"
-        return
-    for n in found:
+    for n in function_imports(module):
         above = n - 1
         while above > 0 and lines[above - 1].lstrip().startswith(("from ", "import ")):
             above -= 1

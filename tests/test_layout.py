@@ -5,7 +5,7 @@ import pytest
 from numba import njit
 
 from maglevkit.layout import Layout, concat
-from maglevkit.plant import Rig, kernels
+from maglevkit.plant import Rig, vectors
 
 HEAD = Layout("head", [("kind", "", "code"), ("mass", "kg", "mass")])
 BLOCK = HEAD.then("block", [("k", "N/m", "stiffness")])
@@ -61,29 +61,29 @@ def test_a_bad_declaration_fails_at_import(slots, words):
 def test_the_rig_packs_the_declared_sensor_vector(kind):
     rig = Rig.paper().with_(**{"sensor.kind": kind})
     sp = rig.sensor_params()
-    block = kernels.HALL_SENSOR if kind == "hall" else kernels.IDEAL_SENSOR
+    block = vectors.HALL_SENSOR if kind == "hall" else vectors.IDEAL_SENSOR
     assert sp.size == block.stop
-    assert sp[kernels.SP.kind] == ("ideal", "hall").index(kind)
-    assert sp[kernels.SP.adc_levels] == 2.0**rig.adc.bits
+    assert sp[vectors.SP.kind] == ("ideal", "hall").index(kind)
+    assert sp[vectors.SP.adc_levels] == 2.0**rig.adc.bits
     if kind == "hall":
-        assert sp[kernels.HALL.sensitivity] == rig.sensor.sensitivity
-        assert sp[kernels.HALL.bscale] == rig.magnet.bscale
+        assert sp[vectors.HALL.sensitivity] == rig.sensor.sensitivity
+        assert sp[vectors.HALL.bscale] == rig.magnet.bscale
     else:
-        assert sp[kernels.IDEAL.gain] == rig.sensor.ideal_gain
+        assert sp[vectors.IDEAL.gain] == rig.sensor.ideal_gain
 
 
 @pytest.mark.parametrize("law", ["experimental", "theoretical", "linear"])
 def test_the_rig_packs_the_declared_plant_vector(law):
     rig = Rig.paper().with_(**{"force.law": law})
     pp = rig.plant_params()
-    assert kernels.PLANT.unpack(pp)["mass"] == rig.mass
-    assert pp[kernels.PP.law] == ("experimental", "theoretical", "linear").index(law)
+    assert vectors.PLANT.unpack(pp)["mass"] == rig.mass
+    assert pp[vectors.PP.law] == ("experimental", "theoretical", "linear").index(law)
     if law == "experimental":
-        assert pp.size == kernels.EXPERIMENTAL_LAW.stop and pp[kernels.EXP.c2] == rig.force.c2
+        assert pp.size == vectors.EXPERIMENTAL_LAW.stop and pp[vectors.EXP.c2] == rig.force.c2
     elif law == "linear":
-        assert pp.size == kernels.LINEAR_LAW.stop
-        assert pp[kernels.LIN.F0] == pytest.approx(rig.mass * rig.gravity)
+        assert pp.size == vectors.LINEAR_LAW.stop
+        assert pp[vectors.LIN.F0] == pytest.approx(rig.mass * rig.gravity)
     else:
-        n = int(pp[kernels.TAB.n])
-        assert n == rig.force.table_points and pp.size == kernels.TABLE_LAW.stop + 3 * n
-        assert pp[kernels.TAB.uniform] == 1.0
+        n = int(pp[vectors.TAB.n])
+        assert n == rig.force.table_points and pp.size == vectors.TABLE_LAW.stop + 3 * n
+        assert pp[vectors.TAB.uniform] == 1.0

@@ -108,7 +108,9 @@ def _main(argv: list[str] | None) -> int:
             parser.print_help()
             return exits.USAGE
         command = f"maglev {args.command}"
-        if argv is None:  # the command itself, not a call from Python
+        # The command itself, not a call from Python; a command that neither compiles nor
+        # designs (``compiles=False``: ``maglev rig``) loads no Numba for these.
+        if argv is None and getattr(args, "compiles", True):
             _announce_compiling(command)
             _keep_designs()
         return int(args.func(args) or 0)

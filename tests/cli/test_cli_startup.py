@@ -1,13 +1,15 @@
-"""Start-up: ``maglev --help`` loads no numerical library, not even NumPy; a compile is
-announced once."""
+"""Start-up: ``maglev --help`` loads no numerical library, not even NumPy; ``maglev rig``
+only NumPy; a compile is announced once."""
 
 import subprocess
 import sys
 
+import pytest
 from numba import njit
 from numba.core import event
 
 from maglevkit.cli import _announce_compiling
+from maglevkit.plant import Rig
 
 
 def test_help_imports_no_numerical_library():
@@ -19,6 +21,25 @@ def test_help_imports_no_numerical_library():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("ideal", [False, True])
+def test_rig_loads_only_numpy_and_prints_the_rig(ideal):
+    """The command as run from a shell (``argv`` from ``sys.argv``): it builds and prints
+    a rig without Numba, SciPy, python-control or Matplotlib, and prints the same TOML as
+    the rig built in a process that has them all."""
+    argv = ["maglev", "rig", *(["--ideal"] if ideal else [])]
+    code = (  # the modules loaded, on stderr at exit
+        "import atexit, runpy, sys; atexit.register(lambda: print(sorted("
+        "{m.split('.')[0] for m in sys.modules} & "
+        "{'numpy', 'numba', 'scipy', 'control', 'matplotlib'}), file=sys.stderr));"
+        f"sys.argv = {argv!r}; runpy.run_module('maglevkit.cli', run_name='__main__')"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.strip() == "['numpy']"
+    rig = Rig.ideal() if ideal else Rig.paper()
+    assert done.stdout == rig.to_toml_string()
 
 
 def test_a_compile_is_announced_once(capsys):

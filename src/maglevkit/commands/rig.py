@@ -19,7 +19,7 @@ def add_parser(subparsers) -> None:
     p.add_argument(
         "--ideal", action="store_true", help="the rig with ideal instruments (Rig.ideal())"
     )
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, compiles=False)  # no kernel, no design
 
 
 def run(args: argparse.Namespace) -> int:

@@ -20,10 +20,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from maglevkit.errors import MaglevError
-from maglevkit.plant import kernels
+from maglevkit.plant import vectors
 from maglevkit.plant.params import Params, param
 from maglevkit.plant.tables import grid_spline, load_force_table, phi_spline
 
@@ -86,39 +85,39 @@ class ForceModel(Params):
 
 def experimental_vector(model: ForceModel) -> np.ndarray:
     """The law block of the plant vector for eq. (3)
-    (:data:`~maglevkit.plant.kernels.EXPERIMENTAL_LAW`)."""
-    return kernels.EXPERIMENTAL_LAW.pack({"C": model.C, "c0": model.c0, "c1": model.c1,
+    (:data:`~maglevkit.plant.vectors.EXPERIMENTAL_LAW`)."""
+    return vectors.EXPERIMENTAL_LAW.pack({"C": model.C, "c0": model.c0, "c1": model.c1,
                                           "c2": model.c2})
 
 
 def linear_vector(z0: float, i0: float, weight: float, k_z: float, k_i: float) -> np.ndarray:
-    """The law block for the linear law (:data:`~maglevkit.plant.kernels.LINEAR_LAW`); the force
+    """The law block for the linear law (:data:`~maglevkit.plant.vectors.LINEAR_LAW`); the force
     at the operating point is ``weight``, N."""
-    return kernels.LINEAR_LAW.pack({"z0": z0, "i0": i0, "F0": weight, "K_z": k_z, "K_i": k_i})
+    return vectors.LINEAR_LAW.pack({"z0": z0, "i0": i0, "F0": weight, "K_z": k_z, "K_i": k_i})
 
 
 def table_vector(gaps: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """The law block for a tabulated ``phi`` (N/A) at increasing ``gaps`` (m):
-    :data:`~maglevkit.plant.kernels.TABLE_LAW` and its spline
+    :data:`~maglevkit.plant.vectors.TABLE_LAW` and its spline
     (:func:`maglevkit.plant.tables.phi_spline`: the not-a-knot cubic spline, C2)."""
     head, data = phi_spline(np.asarray(gaps, dtype=float), np.asarray(phi, dtype=float))
-    return np.concatenate([kernels.TABLE_LAW.pack(head), data])
+    return np.concatenate([vectors.TABLE_LAW.pack(head), data])
 
 
 def power_vector(model: ForceModel) -> np.ndarray:
-    """The law block for the power law (:data:`~maglevkit.plant.kernels.POWER_LAW`)."""
-    return kernels.POWER_LAW.pack({"k": model.k, "n": model.n, "p": model.p,
+    """The law block for the power law (:data:`~maglevkit.plant.vectors.POWER_LAW`)."""
+    return vectors.POWER_LAW.pack({"k": model.k, "n": model.n, "p": model.p,
                                    "i_c": model.i_c, "d0": model.d0})
 
 
 def file_table_vector(model: ForceModel) -> tuple[int, np.ndarray]:
     """The kernel's law code and law block for ``force.table``: a phi table
-    (:data:`~maglevkit.plant.kernels.TABLE_LAW`) or a grid (``GRID_LAW``)."""
+    (:data:`~maglevkit.plant.vectors.TABLE_LAW`) or a grid (``GRID_LAW``)."""
     table = load_force_table(model.table)
     if table.form == "phi":
-        return kernels.LAW_TABLE, table_vector(table.gaps, table.values)
-    head = kernels.GRID_LAW.pack({"nx": table.gaps.size, "ny": table.currents.size})
-    return kernels.LAW_GRID, np.concatenate([head, grid_spline(table)])
+        return vectors.LAW_TABLE, table_vector(table.gaps, table.values)
+    head = vectors.GRID_LAW.pack({"nx": table.gaps.size, "ny": table.currents.size})
+    return vectors.LAW_GRID, np.concatenate([head, grid_spline(table)])
 
 
 class ForceLaw:
@@ -138,14 +137,17 @@ class ForceLaw:
 
     def __init__(self, plant_params: np.ndarray, name: str | None = None) -> None:
         self.params = np.ascontiguousarray(plant_params, dtype=float)
-        self.code = int(self.params[kernels.PP.law])
-        default = {kernels.LAW_EXPERIMENTAL: "experimental", kernels.LAW_TABLE: "table",
-                   kernels.LAW_LINEAR: "linear", kernels.LAW_POWER: "power",
-                   kernels.LAW_GRID: "table"}[self.code]
+        self.code = int(self.params[vectors.PP.law])
+        default = {vectors.LAW_EXPERIMENTAL: "experimental", vectors.LAW_TABLE: "table",
+                   vectors.LAW_LINEAR: "linear", vectors.LAW_POWER: "power",
+                   vectors.LAW_GRID: "table"}[self.code]
         self.name = default if name is None else name
 
     def _eval(self, z: Any, i: Any) -> tuple[np.ndarray | float, ...]:
         zb, ib = np.broadcast_arrays(np.asarray(z, dtype=float), np.asarray(i, dtype=float))
+        # lazy: Numba loads on the first kernel call (a rig is built and printed without it)
+        from maglevkit.plant import kernels
+
         out = kernels.force_many(self.params, zb.ravel().copy(), ib.ravel().copy())
         if zb.ndim == 0:
             return tuple(float(x[0]) for x in out)
@@ -179,12 +181,12 @@ class ForceLaw:
             lifts ``weight`` at a position.
         """
         zs = np.asarray(z, dtype=float)
-        if self.code == kernels.LAW_POWER:
+        if self.code == vectors.LAW_POWER:
             pp = self.params
-            g = pp[kernels.PP.h] - zs + pp[kernels.POW.d0]
-            w = (weight * g ** pp[kernels.POW.p] / pp[kernels.POW.k]) ** (1.0 / pp[kernels.POW.n])
-            out = w - pp[kernels.POW.i_c]
-        elif self.code == kernels.LAW_GRID:
+            g = pp[vectors.PP.h] - zs + pp[vectors.POW.d0]
+            w = (weight * g ** pp[vectors.POW.p] / pp[vectors.POW.k]) ** (1.0 / pp[vectors.POW.n])
+            out = w - pp[vectors.POW.i_c]
+        elif self.code == vectors.LAW_GRID:
             out = np.vectorize(lambda zk: self._grid_equilibrium(float(zk), weight))(zs)
         else:
             k_i = np.asarray(self.dforce_di(zs, 0.0))
@@ -197,8 +199,8 @@ class ForceLaw:
 
     def _grid_equilibrium(self, z: float, weight: float) -> float:
         pp = self.params
-        ny = int(pp[kernels.GRID.ny])
-        at = kernels.GRID_DATA + int(pp[kernels.GRID.nx])
+        ny = int(pp[vectors.GRID.ny])
+        at = vectors.GRID_DATA + int(pp[vectors.GRID.nx])
         lo, hi = pp[at], pp[at + ny - 1]
         span = hi - lo
         lo, hi = lo - span, hi + span
@@ -206,6 +208,9 @@ class ForceLaw:
         if not excess(lo) < 0.0 < excess(hi):
             raise MaglevError(f"z0 = {z!r} m: no current in [{lo:g}, {hi:g}] A of the force "
                               f"table lifts the weight {weight:g} N there")
+        # lazy: SciPy loads only for a grid law's equilibrium
+        from scipy.optimize import brentq
+
         return float(brentq(excess, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps))
 
     def equilibrium_slope(self, z: Any, weight: float) -> np.ndarray | float:

@@ -17,7 +17,7 @@ import numpy as np
 
 from maglevkit.errors import MaglevError
 from maglevkit.layout import concat
-from maglevkit.plant import kernels
+from maglevkit.plant import vectors
 from maglevkit.plant.params import Params, group, param
 from maglevkit.plant.tables import load_curve, phi_spline
 
@@ -230,8 +230,8 @@ class Amplifier(Params):
 
 
 def sensor_vector(sensor: Sensor, magnet: Any, adc: Converter) -> np.ndarray:
-    """Pack and calibrate the sensor chain: :data:`~maglevkit.plant.kernels.SENSOR` and the
-    block of its kind (:data:`~maglevkit.plant.kernels.IDEAL_SENSOR`, ``HALL_SENSOR`` or
+    """Pack and calibrate the sensor chain: :data:`~maglevkit.plant.vectors.SENSOR` and the
+    block of its kind (:data:`~maglevkit.plant.vectors.IDEAL_SENSOR`, ``HALL_SENSOR`` or
     ``CURVE_SENSOR`` and its data).
 
     ``magnet`` supplies ``bscale`` (T), ``radius`` and ``height`` (m) (the Hall kind only).
@@ -242,9 +242,9 @@ def sensor_vector(sensor: Sensor, magnet: Any, adc: Converter) -> np.ndarray:
             "comp": sensor.calibration.compensation}
     data = np.zeros(0)
     if sensor.kind == "ideal":
-        block = (kernels.IDEAL_SENSOR, {"gain": sensor.ideal_gain})
+        block = (vectors.IDEAL_SENSOR, {"gain": sensor.ideal_gain})
     elif sensor.kind == "hall":
-        block = (kernels.HALL_SENSOR, {
+        block = (vectors.HALL_SENSOR, {
             "bscale": magnet.bscale, "radius": magnet.radius, "height": magnet.height,
             "distance": sensor.distance, "feedthrough": sensor.feedthrough,
             "null": sensor.null_voltage, "sensitivity": sensor.sensitivity,
@@ -257,13 +257,13 @@ def sensor_vector(sensor: Sensor, magnet: Any, adc: Converter) -> np.ndarray:
         else:
             data = np.asarray(sensor.curve, dtype=float)
             form, n, uniform = 0.0, data.size, 0.0
-        block = (kernels.CURVE_SENSOR, {
+        block = (vectors.CURVE_SENSOR, {
             "feedthrough": sensor.curve_feedthrough, "v_low": sensor.output_min,
             "v_high": sensor.output_max, "form": form, "n": n, "uniform": uniform,
         })
-    sp = np.concatenate([concat((kernels.SENSOR, head), block), data])
+    sp = np.concatenate([concat((vectors.SENSOR, head), block), data])
     cal = calibration_coefficients(sp, sensor)
-    sp[kernels.SP.cal0], sp[kernels.SP.cal1], sp[kernels.SP.cal2], sp[kernels.SP.cal3] = cal
+    sp[vectors.SP.cal0], sp[vectors.SP.cal1], sp[vectors.SP.cal2], sp[vectors.SP.cal3] = cal
     return sp
 
 
@@ -285,6 +285,9 @@ def calibration_coefficients(sp: np.ndarray, sensor: Sensor) -> np.ndarray:
         return coeffs
     cal = sensor.calibration
     z = np.linspace(cal.z_min, cal.z_max, cal.points)
+    # lazy: Numba loads on the first kernel call (a rig is built and printed without it)
+    from maglevkit.plant import kernels
+
     v = kernels.sensor_voltage_many(sp, z, np.full_like(z, cal.current))
     v = v - cal.compensation * cal.current
     if np.unique(v).size <= cal.degree:
@@ -297,7 +300,7 @@ def calibration_coefficients(sp: np.ndarray, sensor: Sensor) -> np.ndarray:
 
 
 def actuator_vector(amplifier: Amplifier, dac: Converter, resistance: float) -> np.ndarray:
-    """Pack the actuator chain (:data:`~maglevkit.plant.kernels.ACTUATOR`); ``resistance``
+    """Pack the actuator chain (:data:`~maglevkit.plant.vectors.ACTUATOR`); ``resistance``
     is the nominal coil's, ohm.
 
     In voltage mode the command ``u`` A becomes ``u R / voltage_gain`` D/A volts, so the
@@ -311,7 +314,7 @@ def actuator_vector(amplifier: Amplifier, dac: Converter, resistance: float) -> 
         steps = 2.0**amplifier.duty_bits - 1.0
         lo, top = amplifier.limits
         levels = (2.0 * steps + 1.0) if amplifier.bipolar else steps + 1.0
-        return kernels.ACTUATOR.pack({
+        return vectors.ACTUATOR.pack({
             "mode": mode, "volts_per_amp": resistance, "dac_on": 1.0, "dac_lo": lo,
             "dac_hi": lo + levels * top / steps, "dac_levels": levels, "gain": 1.0,
             "saturate": 1.0, "out_min": lo, "out_max": top,
@@ -320,7 +323,7 @@ def actuator_vector(amplifier: Amplifier, dac: Converter, resistance: float) -> 
     gain = amplifier.voltage_gain if voltage else amplifier.current_gain
     lo, hi = amplifier.limits
     on, dac_lo, dac_hi, levels = dac.vector()
-    return kernels.ACTUATOR.pack({
+    return vectors.ACTUATOR.pack({
         "mode": mode,
         "volts_per_amp": (resistance if voltage else 1.0) / gain,
         "dac_on": on, "dac_lo": dac_lo, "dac_hi": dac_hi, "dac_levels": levels,

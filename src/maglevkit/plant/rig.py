@@ -21,7 +21,7 @@ import tomli_w
 
 from maglevkit import atomic
 from maglevkit.errors import MaglevError
-from maglevkit.plant import kernels
+from maglevkit.plant import vectors
 from maglevkit.plant.force_law import (
     ForceLaw,
     ForceModel,
@@ -268,7 +268,7 @@ class Rig(Params):
         """
         sp = self._sensor_params.copy()
         if nominal is not None:
-            cal = kernels.SENSOR.span("cal0", "comp")
+            cal = vectors.SENSOR.span("cal0", "comp")
             sp[cal] = nominal._sensor_params[cal]
         return sp
 
@@ -290,7 +290,7 @@ class Rig(Params):
         """
         ap = actuator_vector(self.amplifier, self.dac, self.coil.resistance)
         if nominal is not None:
-            vpa = kernels.AP.volts_per_amp
+            vpa = vectors.AP.volts_per_amp
             ap[vpa] = nominal.actuator_params()[vpa]
         return ap
 
@@ -299,7 +299,7 @@ class Rig(Params):
         """The lowest and highest amplifier output the actuator chain reaches, V (voltage
         mode) or A (current mode): :func:`~maglevkit.plant.kernels.output_range` of
         :meth:`actuator_params` (``-inf``, ``inf`` without limits)."""
-        lo, hi = kernels.output_range(self.actuator_params())
+        lo, hi = _kernels().output_range(self.actuator_params())
         return float(lo), float(hi)
 
     @cached_property
@@ -334,8 +334,8 @@ class Rig(Params):
     @cached_property
     def _plant_params(self) -> np.ndarray:
         law = self.force.law
-        code = {"experimental": kernels.LAW_EXPERIMENTAL, "theoretical": kernels.LAW_TABLE,
-                "linear": kernels.LAW_LINEAR, "power": kernels.LAW_POWER}.get(law)
+        code = {"experimental": vectors.LAW_EXPERIMENTAL, "theoretical": vectors.LAW_TABLE,
+                "linear": vectors.LAW_LINEAR, "power": vectors.LAW_POWER}.get(law)
         if law == "experimental":
             body = experimental_vector(self.force)
         elif law == "theoretical":
@@ -349,7 +349,7 @@ class Rig(Params):
             lin = exp.linearize(self.force.linear_z0)
             body = linear_vector(lin.z0, lin.i0, self.mass * self.gravity, lin.K_z, lin.K_i)
         amp = self.amplifier
-        head = kernels.PLANT.pack({
+        head = vectors.PLANT.pack({
             "mass": self.mass, "g": self.gravity, "R": self.coil.resistance,
             "L": self.coil.inductance, "L_gap": self.coil.gap_inductance,
             "L_length": self.coil.gap_length, "back_emf": self.coil.back_emf,
@@ -361,21 +361,21 @@ class Rig(Params):
     # -- the numpy-facing API: the same kernels, over arrays ------------------------------
     def sensor_voltage(self, z: Any, i: Any = 0.0) -> np.ndarray | float:
         """Noise-free sensor output, V, at positions ``z`` m and currents ``i`` A."""
-        return _map(kernels.sensor_voltage_many, self._sensor_params, z, i)
+        return _map("sensor_voltage_many", self._sensor_params, z, i)
 
     def measure(self, z: Any, i: Any = 0.0, noise: Any = 0.0, u: Any = 0.0) -> np.ndarray | float:
         """The position the controller reads, m; ``noise`` in V at the sensor output, ``u``
         A the last current command (the feedthrough compensation's)."""
-        return _map(kernels.measure_many, self._sensor_params, z, i, noise, u)
+        return _map("measure_many", self._sensor_params, z, i, noise, u)
 
     def actuate(self, u: Any) -> np.ndarray | float:
         """Amplifier output for current commands ``u`` A: V or A by the amplifier mode."""
-        return _map(kernels.actuate_many, self.actuator_params(), u)
+        return _map("actuate_many", self.actuator_params(), u)
 
     def derivs(self, z: Any, v: Any, i: Any, q: Any, f_ext: Any = 0.0,
                dm: Any = 0.0) -> tuple[np.ndarray | float, ...]:
         """``(dz/dt, dv/dt, di/dt)`` as in :func:`~maglevkit.plant.kernels.derivs`."""
-        return _map(kernels.derivs_many, self._plant_params, z, v, i, q, f_ext, dm)
+        return _map("derivs_many", self._plant_params, z, v, i, q, f_ext, dm)
 
     # -- TOML ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -497,11 +497,20 @@ def _resolve_paths(cls: type, data: Any, base: Path) -> None:
             holder[key] = str(base / Path(holder[key]).expanduser())
 
 
-def _map(many: Any, params: np.ndarray, *args: Any) -> Any:
-    """Call a ``*_many`` kernel on broadcast arrays; restore the shape (floats for scalars)."""
+def _kernels() -> Any:
+    """:mod:`maglevkit.plant.kernels`, imported on first use."""
+    # lazy: Numba loads on the first kernel call (a rig is built and printed without it)
+    from maglevkit.plant import kernels
+
+    return kernels
+
+
+def _map(many: str, params: np.ndarray, *args: Any) -> Any:
+    """Call the ``*_many`` kernel named ``many`` on broadcast arrays; restore the shape
+    (floats for scalars)."""
     arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
     shape = arrs[0].shape
-    out = many(params, *(np.ascontiguousarray(a.ravel()) for a in arrs))
+    out = getattr(_kernels(), many)(params, *(np.ascontiguousarray(a.ravel()) for a in arrs))
     if out.ndim == 2:
         return tuple(float(x[0]) if not shape else x.reshape(shape) for x in out)
     return float(out[0]) if not shape else out.reshape(shape)

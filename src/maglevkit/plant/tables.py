@@ -25,7 +25,6 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline, RectBivariateSpline
 
 from maglevkit.csvfile import read_csv
 from maglevkit.errors import MaglevError
@@ -160,6 +159,9 @@ def phi_spline(knots: np.ndarray, values: np.ndarray) -> tuple[dict[str, float],
     spline, twice continuously differentiable; beyond the ends it continues along the end
     slopes. ``uniform`` marks equally spaced knots (to 1e-9 of a step).
     """
+    # lazy: SciPy loads only when a table is splined (a rig is printed without it)
+    from scipy.interpolate import CubicSpline
+
     slopes = CubicSpline(knots, values)(knots, 1)
     steps = np.diff(knots)
     uniform = float(np.all(np.abs(steps - steps[0]) <= 1e-9 * abs(steps[0])))
@@ -176,6 +178,9 @@ def grid_spline(table: ForceTable) -> np.ndarray:
     bicubic Hermite is that spline (C2 inside the grid). Beyond the grid the kernel uses the
     tangent plane at the nearest point of the grid (continuous, with continuous slopes).
     """
+    # lazy: SciPy loads only when a table is splined
+    from scipy.interpolate import RectBivariateSpline
+
     spl = RectBivariateSpline(table.gaps, table.currents, table.values, kx=3, ky=3, s=0)
     x, y = table.gaps, table.currents
     parts = [spl(x, y), spl(x, y, dx=1), spl(x, y, dy=1), spl(x, y, dx=1, dy=1)]

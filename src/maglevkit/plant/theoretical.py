@@ -13,10 +13,6 @@ from typing import Any
 
 import numpy as np
 
-from maglevkit.magnetics.coils import SquareSolenoid
-from maglevkit.magnetics.forces import axial_force_per_amp
-from maglevkit.magnetics.magnets import CylinderMagnet
-
 
 @lru_cache(maxsize=8)
 def phi_table(magnet: Any, h: float, points: int) -> tuple[np.ndarray, np.ndarray]:
@@ -36,6 +32,11 @@ def phi_table(magnet: Any, h: float, points: int) -> tuple[np.ndarray, np.ndarra
     gaps, phi : ndarray, each shape (points,)
         m and N/A; read-only.
     """
+    # lazy: the magnetics (Numba) load only when the table is computed
+    from maglevkit.magnetics.coils import SquareSolenoid
+    from maglevkit.magnetics.forces import axial_force_per_amp
+    from maglevkit.magnetics.magnets import CylinderMagnet
+
     cylinder = CylinderMagnet(diameter=2.0 * magnet.radius, height=magnet.height,
                               moment=magnet.moment)
     gaps = np.linspace(0.0, h, points)

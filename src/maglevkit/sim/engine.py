@@ -36,16 +36,8 @@ from numba.np.unsafe.ndarray import to_fixed_tuple
 from maglevkit import memory
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
-from maglevkit.plant.kernels import (
-    HALL_SENSOR,
-    MODE_CURRENT,
-    PP,
-    SENSOR_HALL,
-    SP,
-    actuate,
-    kind_measure,
-    measure_many,
-)
+from maglevkit.plant.kernels import actuate, kind_measure, measure_many
+from maglevkit.plant.vectors import HALL_SENSOR, MODE_CURRENT, PP, SENSOR_HALL, SP
 from maglevkit.sim.metrics import Metrics, step_metrics
 from maglevkit.sim.outcomes import classify
 from maglevkit.sim.scenario import Scenario, sample_index

@@ -18,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from maglevkit.plant.kernels import X, actuate, calibrate, sensor_voltage
+from maglevkit.plant.kernels import actuate, calibrate, sensor_voltage
+from maglevkit.plant.vectors import X
 from maglevkit.sim.stepper import advance
 
 

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 from numba import njit
 
-from maglevkit.plant.kernels import MODE_CURRENT, PP, law_derivs
+from maglevkit.plant.kernels import law_derivs
+from maglevkit.plant.vectors import MODE_CURRENT, PP
 
 
 @njit(inline="always")
