@@ -6,6 +6,8 @@ its ratio to the peer, ``python -c "import numpy, scipy, matplotlib, control"`` 
 the same run:
 
 * ``maglev --help``;
+* ``maglev rig`` (it builds and prints a rig with NumPy alone: no Numba, SciPy or
+  python-control);
 * ``maglev simulate --controller pd --setpoint 1 --duration 1``, a second call (the
   compiled kernels come from Numba's disk cache);
 * the same command with empty caches (``NUMBA_CACHE_DIR`` and ``MAGLEV_CACHE_DIR`` set
@@ -33,6 +35,7 @@ import time
 
 PEER = [sys.executable, "-c", "import numpy, scipy, matplotlib, control"]
 HELP = [sys.executable, "-m", "maglevkit", "--help"]
+RIG = [sys.executable, "-m", "maglevkit", "rig"]
 SIMULATE = [sys.executable, "-m", "maglevkit", "simulate", "--controller", "pd",
             "--setpoint", "1", "--duration", "1"]
 REPRODUCE = [sys.executable, "-m", "maglevkit", "reproduce", "--out", "report"]
@@ -75,6 +78,7 @@ def main() -> None:
         rows = [
             ("peer: python -c 'import numpy, scipy, matplotlib, control'", peer, ""),
             ("maglev --help", median_wall(HELP, args.repeats, work, env), "<= 0.3 s"),
+            ("maglev rig", median_wall(RIG, args.repeats, work, env), "NumPy only"),
             ("maglev simulate ... --duration 1, second call",
              median_wall(SIMULATE, args.repeats, work, env), "<= 1.5x peer"),
         ]
