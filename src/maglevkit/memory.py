@@ -23,8 +23,12 @@ def resident() -> int:
     """The process's resident memory now, bytes (Linux ``/proc/self/statm``; elsewhere the
     peak so far, which is at least as much)."""
     try:
-        with open("/proc/self/statm") as fh:
-            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        fd = os.open("/proc/self/statm", os.O_RDONLY)  # no file object: 5 us, not 17
+        try:
+            pages = int(os.read(fd, 4096).split()[1])
+        finally:
+            os.close(fd)
+        return pages * os.sysconf("SC_PAGE_SIZE")
     except (OSError, ValueError, IndexError):
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         return peak if os.uname().sysname == "Darwin" else peak * 1024

@@ -45,6 +45,26 @@ def test_state_read_copy_reset_round_trip(kind):
 
 
 @pytest.mark.parametrize("kind", KINDS)
+def test_fresh_state_is_the_reset_state_and_leaves_the_controller_alone(kind):
+    c = make(kind)
+    c.reset(1, 1e-3)
+    for y in Y[:20]:
+        c.update(y, 1.2e-3)
+    saved, params = c.state, c.params.copy()
+    y0 = [0.9e-3, 1e-3, 1.1e-3]
+    fresh = c.fresh_state(3, y0)
+    np.testing.assert_array_equal(c.state, saved)
+    np.testing.assert_array_equal(c.params, params)
+    c.reset(3, y0)
+    np.testing.assert_array_equal(c.state, fresh)
+    assert fresh.flags.c_contiguous and fresh.dtype == float
+    fresh[:] = np.nan  # the caller's own array
+    assert np.isfinite(c.state).all()
+    with pytest.raises(MaglevError, match="n must match"):
+        make(kind, u_max=[2.0, 2.5]).fresh_state(3)
+
+
+@pytest.mark.parametrize("kind", KINDS)
 def test_batch_update_equals_per_run_updates(kind):
     gains = {
         "pd": {"kp": [90.0, 95.0, 100.0]},

@@ -192,6 +192,40 @@ def test_simulate_leaves_the_controller_alone(ideal_rig, make_pd):
     assert np.array_equal(pd.state, before)
 
 
+def test_rig_args_are_the_rigs_vectors_read_once_per_rig(paper_rig):
+    from maglevkit.plant.kernels import measure_many
+    from maglevkit.sim.engine import _RIGS_KEPT, rig_args
+
+    nominal = paper_rig.with_(**{"coil.resistance": 2.9})
+    args = rig_args(paper_rig, nominal)
+    assert rig_args(paper_rig, nominal) is args  # kept
+    assert rig_args(paper_rig) is not args  # another pair
+    for kept, fresh in [
+        (args.plant.sp, paper_rig.sensor_params(nominal)),
+        (args.plant.ap, paper_rig.actuator_params(nominal)),
+        (args.plant.pp, paper_rig.plant_params()),
+    ]:
+        np.testing.assert_array_equal(kept, fresh)
+    assert not np.array_equal(args.plant.ap, rig_args(paper_rig).plant.ap)  # nominal volts/A
+    z = np.array([paper_rig.stops.z_min])
+    np.testing.assert_array_equal(
+        args.rest_reading, measure_many(paper_rig.sensor_params(nominal), z, 0 * z, 0 * z, 0 * z))
+    assert (args.ts, args.control_start, args.k_start) == (1e-3, 0.5, 500)
+    assert (args.plant.z_lo, args.plant.z_hi) == (paper_rig.stops.z_min, paper_rig.stops.z_max)
+    assert args.q_limits == paper_rig.output_range
+    # A changed rig is another object: read afresh; only the last few pairs are kept.
+    others = [paper_rig.with_(**{"sensor.noise_std": 1e-4 * (k + 1)}) for k in range(_RIGS_KEPT)]
+    assert [rig_args(r).noise_std for r in others] == [1e-4 * (k + 1) for k in range(_RIGS_KEPT)]
+    assert rig_args(paper_rig, nominal) is not args
+
+
+def test_a_bad_nominal_rig_is_refused_every_time(paper_rig, make_pd):
+    other = paper_rig.with_(sample_time=2e-3)
+    for _ in range(2):
+        with pytest.raises(MaglevError, match="sample_time must equal"):
+            simulate(paper_rig, make_pd(paper_rig), Scenario(duration=1.0), nominal=other)
+
+
 def test_save_keeps_channels_and_decimates(ideal_rig, make_pd):
     pd = make_pd(ideal_rig)
     full = simulate(ideal_rig, pd, Scenario(duration=1.0))

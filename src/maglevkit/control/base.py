@@ -12,7 +12,8 @@ can call it through :meth:`Controller.update`: the same logic runs in both place
 
 Parameters may differ per run: ``params`` is (1, n_p) for shared gains, or (n, n_p).
 State is explicit: :attr:`Controller.state` is a copy of the (n, n_s) array,
-:meth:`Controller.set_state` restores one, :meth:`Controller.reset` starts afresh.
+:meth:`Controller.set_state` restores one, :meth:`Controller.reset` starts afresh
+(:meth:`Controller.fresh_state` gives that state without changing the controller).
 
 A controller class names its :class:`~maglevkit.control.law.Law` (``law = ...``) and its
 kernel; the law's declaration gives the constructor's keywords and their checks, the
@@ -167,13 +168,18 @@ class Controller:
         ``y0`` (scalar or (n,), m) is the first measured position: the estimators and the
         reference model start at rest there.
         """
+        self._state = self.fresh_state(n, y0)
+
+    def fresh_state(self, n: int | None = None, y0: Any = 0.0) -> np.ndarray:
+        """The state (n, n_s), float64, C-contiguous, that :meth:`reset` with the same
+        arguments starts from; this controller is not changed."""
         n = self.batch_size if n is None else int(n)
         if self.batch_size not in (1, n):
             raise MaglevError(
                 f"n must match the controller's {self.batch_size} per-run parameter sets; got {n}"
             )
         y0 = np.broadcast_to(np.asarray(y0, dtype=float), (n,)).copy()
-        self._state = np.ascontiguousarray(self._initial_state(y0), dtype=float)
+        return np.ascontiguousarray(self._initial_state(y0), dtype=float)
 
     @property
     def state(self) -> np.ndarray:

@@ -118,6 +118,11 @@ class Save:
                     )
 
 
+#: The defaults of :func:`simulate` (frozen, so one of each serves every call).
+_RULES = OutcomeRules()
+_SAVE = Save()
+
+
 class PlantArgs(NamedTuple):
     """The rig as the compiled loop reads it."""
 
@@ -173,6 +178,73 @@ class ModelSlots(NamedTuple):
     #: State column of the model's position and of its velocity (0 when absent).
     x_m: int
     v_m: int
+
+
+class RigArgs(NamedTuple):
+    """What :func:`simulate` reads of a rig (and of its nominal rig), worked out once per
+    pair (:func:`rig_args`)."""
+
+    #: The packed vectors, the amplifier's mode and the stops, as the loop reads them.
+    plant: PlantArgs
+    #: Sampling period and control start, s; first controlled sample; samples of delay.
+    ts: float
+    control_start: float
+    k_start: int
+    delay: int
+    #: The amplifier output's range (:attr:`~maglevkit.plant.Rig.output_range`).
+    q_limits: tuple[float, float]
+    #: The sensor noise's standard deviation, V.
+    noise_std: float
+    #: The noise-free reading of the magnet at rest on the support, m, (1,).
+    rest_reading: np.ndarray
+
+
+#: :func:`rig_args` of the last rigs simulated: (rig, nominal, args) by their ids.
+_RIGS: dict[tuple[int, int], tuple[Any, Any, RigArgs]] = {}
+
+#: How many (rig, nominal) pairs :data:`_RIGS` keeps.
+_RIGS_KEPT = 8
+
+
+def rig_args(rig: Any, nominal: Any = None) -> RigArgs:
+    """:class:`RigArgs` of ``rig`` read through the software of ``nominal`` (default: its
+    own), kept for the last :data:`_RIGS_KEPT` pairs: a rig is frozen (its groups too, and
+    its curves are tuples), so what is read of it does not change. The kept vectors are
+    handed to the compiled loop (which only reads them), never to a caller.
+
+    Raises
+    ------
+    MaglevError
+        When ``rig`` cannot be the true plant of ``nominal``, or for a bad delay.
+    """
+    key = (id(rig), id(nominal))
+    kept = _RIGS.get(key)
+    if kept is not None and kept[0] is rig and kept[1] is nominal:
+        return kept[2]
+    if nominal is not None:
+        rig.check_plant_of(nominal)
+    sp = np.ascontiguousarray(rig.sensor_params(nominal), dtype=float)
+    ap = np.ascontiguousarray(rig.actuator_params(nominal), dtype=float)
+    pp = np.ascontiguousarray(rig.plant_params(), dtype=float)
+    stops = (float(rig.stops.z_min), float(rig.stops.z_max))
+    ts = float(rig.sample_time)
+    control_start = float(rig.control_start)
+    rest = np.zeros(1)
+    args = RigArgs(
+        PlantArgs(sp, ap, pp, bool(rig.amplifier.sets_current), *stops),
+        ts,
+        control_start,
+        sample_index(control_start, ts),
+        integer("delay_samples", rig.delay_samples, minimum=0),
+        rig.output_range,
+        float(rig.sensor.noise_std),
+        measure_many(sp, np.full(1, stops[0]), rest, rest, rest),
+    )
+    args.rest_reading.flags.writeable = False
+    if len(_RIGS) >= _RIGS_KEPT:
+        del _RIGS[next(iter(_RIGS))]
+    _RIGS[key] = (rig, nominal, args)
+    return args
 
 
 @njit
@@ -463,7 +535,7 @@ def _check_levels(scenario: Scenario, stops: tuple[float, float]) -> None:
 def _save_channels(save: Save | tuple | list | None, controller: Any) -> tuple[Save, tuple]:
     """The checked :class:`Save` and the channel names it keeps for this controller."""
     if not isinstance(save, Save):
-        save = Save() if save is None else Save(channels=tuple(save))
+        save = _SAVE if save is None else Save(channels=tuple(save))
     has_model = len(controller.reference_slots) == 2
     available = CHANNELS if has_model else tuple(c for c in CHANNELS if c not in ("xm", "vm"))
     names = available if save.channels is None else save.channels
@@ -529,29 +601,19 @@ def simulate(
         exception.
     """
     substeps = integer("substeps", substeps, minimum=1)
-    rules = OutcomeRules() if rules is None else rules
+    rules = _RULES if rules is None else rules
     save, names = _save_channels(save, controller)
-    ts = float(rig.sample_time)
-    control_start = float(rig.control_start)
+    plant_args = rig_args(rig, nominal)
+    plant, ts, control_start, k_start, delay, q_limits, noise_std, rest_reading = plant_args
+    sp, _, pp, current_mode, *_ = plant
+    stops = (plant.z_lo, plant.z_hi)
     if scenario.duration <= control_start:
         raise MaglevError(
             f"duration must exceed the rig's control start {control_start:g} s; "
             f"got {scenario.duration:g} s"
         )
-    stops = (float(rig.stops.z_min), float(rig.stops.z_max))
     _check_levels(scenario, stops)
     n = _batch_size(scenario, controller)
-
-    if nominal is not None:
-        rig.check_plant_of(nominal)
-    sp = np.ascontiguousarray(rig.sensor_params(nominal), dtype=float)
-    ap = np.ascontiguousarray(rig.actuator_params(nominal), dtype=float)
-    pp = np.ascontiguousarray(rig.plant_params(), dtype=float)
-    current_mode = rig.amplifier.sets_current
-    q_limits = rig.output_range
-    noise_std = float(rig.sensor.noise_std)
-    delay = integer("delay_samples", rig.delay_samples, minimum=0)
-    k_start = sample_index(control_start, ts)
     n_t = sample_index(scenario.duration, ts) + 1
     memory.require(
         f"a batch of {n} run(s) of {n_t:,} samples",
@@ -564,23 +626,25 @@ def simulate(
     loop = compiled_loop(type(controller).kernel, pp)
     slots = tuple(int(c) for c in controller.reference_slots)
     model = ModelSlots(len(slots) == 2, *(slots or (0, 0)))
-    plant = PlantArgs(sp, ap, pp, current_mode, *stops)
     clock = ClockArgs(ts, substeps, k_start, delay)
 
     z_init, v_init = scenario.start_state(n, stops[0])
-    outside = (z_init < stops[0]) | (z_init > stops[1])
-    if np.any(outside):
-        raise MaglevError(
-            f"start_position must lie within the stops [{stops[0]:g}, {stops[1]:g}] m; got "
-            f"{z_init[outside][0]:g}"
-        )
-    ctrl = controller.copy()
-    # One reading per start position (a run alone: its own).
-    starts, which = (z_init, [0]) if n == 1 else np.unique(z_init, return_inverse=True)
-    rest = np.zeros(starts.size)
-    ctrl.reset(n, measure_many(sp, starts, rest, rest, rest)[which])
-    states = ctrl.state
-    params = ctrl.params
+    if scenario.start_position is None:  # every run at rest on the support
+        y_init = rest_reading
+    else:
+        outside = (z_init < stops[0]) | (z_init > stops[1])
+        if np.any(outside):
+            raise MaglevError(
+                f"start_position must lie within the stops [{stops[0]:g}, {stops[1]:g}] m; "
+                f"got {z_init[outside][0]:g}"
+            )
+        # One reading per start position (a run alone: its own).
+        starts, which = (z_init, [0]) if n == 1 else np.unique(z_init, return_inverse=True)
+        rest = np.zeros(starts.size)
+        y_init = measure_many(sp, starts, rest, rest, rest)[which]
+    # The runs' start, as the controller's reset would set it; the controller is unchanged.
+    states = controller.fresh_state(n, y_init)
+    params = controller.params
     seeds = scenario.seeds(n)
 
     chunk = max(1, min(CHUNK_BYTES // (len(CHANNELS) * 8 * n_t), -(-n // _WORKERS)))
