@@ -219,6 +219,20 @@ def test_rig_args_are_the_rigs_vectors_read_once_per_rig(paper_rig):
     assert rig_args(paper_rig, nominal) is not args
 
 
+def test_a_repeated_run_is_the_same_run_and_its_trajectory_is_its_own(paper_rig, make_pd):
+    pd = make_pd(paper_rig)
+    scenario = Scenario(duration=1.0, setpoint=1.2e-3, steps=[(0.8, 1e-3)])
+    first = simulate(paper_rig, pd, scenario)
+    first.time[:] = -1.0  # the caller's arrays: nothing kept is changed
+    first.z[:] = -1.0
+    again = simulate(paper_rig, pd, scenario)
+    fresh = simulate(paper_rig, pd, Scenario(duration=1.0, setpoint=1.2e-3, steps=[(0.8, 1e-3)]))
+    np.testing.assert_array_equal(again.time, np.arange(1001) * paper_rig.sample_time)
+    for name, values in fresh.channels.items():
+        np.testing.assert_array_equal(again.channels[name], values, err_msg=name)
+    assert again.metrics.as_dict() == fresh.metrics.as_dict()
+
+
 def test_a_bad_nominal_rig_is_refused_every_time(paper_rig, make_pd):
     other = paper_rig.with_(sample_time=2e-3)
     for _ in range(2):

@@ -122,3 +122,16 @@ def test_disturbance_and_mass_signals():
 def test_event_between_samples_acts_at_the_next_sample():
     sig = Scenario(duration=1.0, spikes=[(0.7004, 1e-3)]).signals(TS, START, slice(0, 1))
     assert np.flatnonzero(sig.spike[0]).tolist() == [701]
+
+
+def test_signals_are_read_only_and_kept_for_the_same_call():
+    sc = Scenario(duration=1.0, setpoint=[1e-3, 2e-3], steps=[(0.8, 1.5e-3)])
+    sig = sc.signals(TS, START, slice(0, 2))
+    assert sc.signals(TS, START, slice(0, 2)) is sig
+    with pytest.raises(ValueError, match="read-only"):
+        sig.reference[0, 0] = 1.0
+    twin = Scenario(duration=1.0, setpoint=[1e-3, 2e-3], steps=[(0.8, 1.5e-3)])
+    for other in (sc.signals(TS, START, slice(1, 2)), twin.signals(TS, START, slice(1, 2))):
+        assert other is not sig
+        np.testing.assert_array_equal(other.reference, sig.reference[1:])
+    assert sc.signals(TS / 2, START, slice(0, 2)).reference.shape == (2, 2001)

@@ -33,9 +33,10 @@ def test_the_default_start_is_at_rest_on_the_support(paper_rig, make_pd):
 
 
 def test_a_start_outside_the_stops_is_refused(ideal_rig, make_pd):
-    with pytest.raises(MaglevError, match=r"^start_position must lie within the stops"):
-        simulate(ideal_rig, make_pd(ideal_rig),
-                 Scenario(duration=1.0, start_position=[1e-3, 9e-3]))
+    outside = Scenario(duration=1.0, start_position=[1e-3, 9e-3])
+    for _ in range(2):  # every time: a refused scenario is not kept
+        with pytest.raises(MaglevError, match=r"^start_position must lie within the stops"):
+            simulate(ideal_rig, make_pd(ideal_rig), outside)
 
 
 def test_start_fields_are_batch_fields():

@@ -118,6 +118,9 @@ class Save:
                     )
 
 
+#: :data:`~maglevkit.sim.trajectory.OUTCOMES` as an array, indexed by outcome code.
+_OUTCOME_NAMES = np.array(OUTCOMES)
+
 #: The defaults of :func:`simulate` (frozen, so one of each serves every call).
 _RULES = OutcomeRules()
 _SAVE = Save()
@@ -244,6 +247,74 @@ def rig_args(rig: Any, nominal: Any = None) -> RigArgs:
     if len(_RIGS) >= _RIGS_KEPT:
         del _RIGS[next(iter(_RIGS))]
     _RIGS[key] = (rig, nominal, args)
+    return args
+
+
+class ScenarioArgs(NamedTuple):
+    """What :func:`simulate` reads of a scenario for n runs on a rig, worked out once per
+    scenario, rig and n (:func:`scenario_args`)."""
+
+    #: Samples of each run.
+    n_t: int
+    #: Each run's position, m, and velocity, m/s, at t = 0, (n,).
+    z0: np.ndarray
+    v0: np.ndarray
+    #: The noise-free reading the controllers start from, m, (1,) or (n,).
+    y0: np.ndarray
+    #: Each run's noise seed, (n,).
+    seeds: np.ndarray
+
+
+#: :func:`scenario_args` of the last scenarios simulated: (scenario, rig args, args) by ids.
+_SCENARIOS: dict[tuple[int, int, int], tuple[Any, RigArgs, ScenarioArgs]] = {}
+
+#: How many (scenario, rig, n) triples :data:`_SCENARIOS` keeps.
+_SCENARIOS_KEPT = 8
+
+
+def scenario_args(scenario: Scenario, rig: RigArgs, n: int) -> ScenarioArgs:
+    """:class:`ScenarioArgs` of ``n`` runs of ``scenario`` on the rig read as ``rig``, kept
+    for the last :data:`_SCENARIOS_KEPT` triples (a scenario is frozen, its arrays
+    read-only). The kept arrays go to the compiled loop and the controller's reset, which
+    only read them.
+
+    Raises
+    ------
+    MaglevError
+        For a duration within the control start, a reference level or a start position
+        outside the stops.
+    """
+    key = (id(scenario), id(rig), n)
+    kept = _SCENARIOS.get(key)
+    if kept is not None and kept[0] is scenario and kept[1] is rig:
+        return kept[2]
+    stops = (rig.plant.z_lo, rig.plant.z_hi)
+    if scenario.duration <= rig.control_start:
+        raise MaglevError(
+            f"duration must exceed the rig's control start {rig.control_start:g} s; "
+            f"got {scenario.duration:g} s"
+        )
+    _check_levels(scenario, stops)
+    z_init, v_init = scenario.start_state(n, stops[0])
+    if scenario.start_position is None:  # every run at rest on the support
+        y_init = rig.rest_reading
+    else:
+        outside = (z_init < stops[0]) | (z_init > stops[1])
+        if np.any(outside):
+            raise MaglevError(
+                f"start_position must lie within the stops [{stops[0]:g}, {stops[1]:g}] m; "
+                f"got {z_init[outside][0]:g}"
+            )
+        # One reading per start position (a run alone: its own).
+        starts, which = (z_init, [0]) if n == 1 else np.unique(z_init, return_inverse=True)
+        rest = np.zeros(starts.size)
+        y_init = measure_many(rig.plant.sp, starts, rest, rest, rest)[which]
+    args = ScenarioArgs(
+        sample_index(scenario.duration, rig.ts) + 1, z_init, v_init, y_init, scenario.seeds(n)
+    )
+    if len(_SCENARIOS) >= _SCENARIOS_KEPT:
+        del _SCENARIOS[next(iter(_SCENARIOS))]
+    _SCENARIOS[key] = (scenario, rig, args)
     return args
 
 
@@ -486,6 +557,21 @@ def _kept_stream(seed: int, n_t: int) -> np.ndarray:
     return draws
 
 
+def _grid(n_t: int, ts: float) -> np.ndarray:
+    """The sample times ``np.arange(n_t) * ts``, s, (n_t,); the last grid of at most
+    :data:`_STREAM_KEPT` samples is kept (13 us to build for 10 s). The engine only reads
+    it and hands a trajectory a copy."""
+    if n_t > _STREAM_KEPT:
+        return np.arange(n_t) * ts
+    return _kept_grid(n_t, ts)
+
+
+@functools.lru_cache(maxsize=1)
+def _kept_grid(n_t: int, ts: float) -> np.ndarray:
+    """:func:`_grid`'s kept times."""
+    return np.arange(n_t) * ts
+
+
 def _noise(seeds: np.ndarray, n_t: int, std: float) -> np.ndarray:
     """The sensor noise of runs seeded ``seeds`` (m,), V, (n_t, m) sample-major: each run's
     stream of ``default_rng(seed).standard_normal`` times ``std`` (zeros when ``std`` is 0)."""
@@ -604,48 +690,26 @@ def simulate(
     rules = _RULES if rules is None else rules
     save, names = _save_channels(save, controller)
     plant_args = rig_args(rig, nominal)
-    plant, ts, control_start, k_start, delay, q_limits, noise_std, rest_reading = plant_args
-    sp, _, pp, current_mode, *_ = plant
+    plant, ts, control_start, k_start, delay, q_limits, noise_std, _ = plant_args
+    pp, current_mode = plant.pp, plant.current_mode
     stops = (plant.z_lo, plant.z_hi)
-    if scenario.duration <= control_start:
-        raise MaglevError(
-            f"duration must exceed the rig's control start {control_start:g} s; "
-            f"got {scenario.duration:g} s"
-        )
-    _check_levels(scenario, stops)
     n = _batch_size(scenario, controller)
-    n_t = sample_index(scenario.duration, ts) + 1
+    n_t, z_init, v_init, y_init, seeds = scenario_args(scenario, plant_args, n)
     memory.require(
         f"a batch of {n} run(s) of {n_t:,} samples",
         sample_bytes(n, n_t),
         memory_budget,
         "shorten the duration, run fewer runs at once, or raise memory_budget",
     )
-    t = np.arange(n_t) * ts
+    t = _grid(n_t, ts)
     window = max(1, int(round(rules.window / ts)))
     loop = compiled_loop(type(controller).kernel, pp)
     slots = tuple(int(c) for c in controller.reference_slots)
     model = ModelSlots(len(slots) == 2, *(slots or (0, 0)))
     clock = ClockArgs(ts, substeps, k_start, delay)
-
-    z_init, v_init = scenario.start_state(n, stops[0])
-    if scenario.start_position is None:  # every run at rest on the support
-        y_init = rest_reading
-    else:
-        outside = (z_init < stops[0]) | (z_init > stops[1])
-        if np.any(outside):
-            raise MaglevError(
-                f"start_position must lie within the stops [{stops[0]:g}, {stops[1]:g}] m; "
-                f"got {z_init[outside][0]:g}"
-            )
-        # One reading per start position (a run alone: its own).
-        starts, which = (z_init, [0]) if n == 1 else np.unique(z_init, return_inverse=True)
-        rest = np.zeros(starts.size)
-        y_init = measure_many(sp, starts, rest, rest, rest)[which]
     # The runs' start, as the controller's reset would set it; the controller is unchanged.
     states = controller.fresh_state(n, y_init)
     params = controller.params
-    seeds = scenario.seeds(n)
 
     chunk = max(1, min(CHUNK_BYTES // (len(CHANNELS) * 8 * n_t), -(-n // _WORKERS)))
 
@@ -694,11 +758,11 @@ def simulate(
     codes, ends, metrics, kept = zip(*parts, strict=True)
 
     return Trajectory(
-        t[:: save.every],
+        t[:: save.every].copy(),  # the grid is kept (_grid): the trajectory's own copy
         {name: _joined([part[name] for part in kept]) for name in names},
-        np.array(OUTCOMES)[np.concatenate(codes)],
-        np.concatenate(ends),
-        Metrics.concatenate(list(metrics)),
+        _OUTCOME_NAMES[_joined(codes)],
+        _joined(ends),
+        metrics[0] if len(metrics) == 1 else Metrics.concatenate(list(metrics)),
         ts,
         control_start,
         "A" if current_mode else "V",

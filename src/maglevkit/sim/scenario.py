@@ -22,6 +22,10 @@ from maglevkit.validate import finite, integer, non_negative, positive
 #: Tolerance, in samples, for an event time to count as falling on a sample.
 _TIME_TOL = 1e-9
 
+#: The largest signals :meth:`Scenario.signals` keeps for a repeated call, bytes (all four
+#: arrays; 10 s at 1 kHz of a run alone is 320 kB).
+SIGNALS_KEPT_BYTES = 2**22
+
 
 class Signals(NamedTuple):
     """Per-sample inputs of a run, each of shape (1, T) when shared or (n, T) per run.
@@ -245,6 +249,11 @@ class Scenario:
     def signals(self, sample_time: float, control_start: float, rows: slice) -> Signals:
         """The per-sample inputs on the grid ``j * sample_time``, j = 0..T-1.
 
+        The arrays are read-only: the last signals built (up to
+        :data:`SIGNALS_KEPT_BYTES`) are kept and returned again when this scenario is asked
+        for the same grid and rows (a run repeated in a design loop or a benchmark; they
+        cost 45 us to build for a 10 s run).
+
         Parameters
         ----------
         sample_time : float
@@ -259,6 +268,19 @@ class Scenario:
         Signals
             Arrays of shape (1, T) or (len(rows), T).
         """
+        key = (self, float(sample_time), float(control_start), rows.start, rows.stop, rows.step)
+        kept = _KEPT_SIGNALS[0]
+        if kept is not None and kept[0] == key:
+            return kept[1]
+        signals = self._signals(*key[1:3], rows)
+        for values in signals:
+            values.flags.writeable = False
+        if sum(values.nbytes for values in signals) <= SIGNALS_KEPT_BYTES:
+            _KEPT_SIGNALS[0] = (key, signals)
+        return signals
+
+    def _signals(self, sample_time: float, control_start: float, rows: slice) -> Signals:
+        """:meth:`signals`, built."""
         n_samples = sample_index(self.duration, sample_time) + 1
         t = np.arange(n_samples) * sample_time
         tol = _TIME_TOL * sample_time
@@ -292,3 +314,8 @@ class Scenario:
             mass[:, sample_index(when, sample_time) :] += dm
 
         return Signals(reference, spike, force, mass)
+
+
+#: The last signals built and their key, (scenario, Ts, control start, rows' start, stop,
+#: step) (:meth:`Scenario.signals`); one slot, so it holds one scenario alive at most.
+_KEPT_SIGNALS: list[tuple[tuple, Signals] | None] = [None]
