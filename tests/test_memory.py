@@ -1,6 +1,7 @@
 """The memory budget's measure and check."""
 
 import importlib.util
+import os
 import re
 from pathlib import Path
 
@@ -38,6 +39,28 @@ def test_resident_is_the_kernels_resident_set_and_follows_an_allocation():
     assert 60 * memory.MB < grown < 70 * memory.MB
     assert abs(REAL_RESIDENT() - vm_rss()) < memory.MB
     del block
+
+
+@pytest.mark.skipif(not hasattr(os, "fork") or not Path("/proc/self/status").exists(),
+                    reason="Linux /proc and fork only")
+def test_a_forked_child_reads_its_own_resident_memory():
+    REAL_RESIDENT()  # the parent's descriptor is open now
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: grows by 64 MB, and reports its reading against its VmRSS
+        try:
+            before = REAL_RESIDENT()
+            block = np.ones(64 * memory.MB // 8)
+            after = REAL_RESIDENT()
+            os.write(write, f"{after - before} {after - vm_rss()} {block.size}".encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+    with os.fdopen(read) as fh:
+        grown, off, _ = map(int, fh.read().split())
+    os.waitpid(pid, 0)
+    assert 60 * memory.MB < grown < 70 * memory.MB  # the parent, waiting, did not grow
+    assert abs(off) < memory.MB
 
 
 def test_require_refuses_what_would_exceed_the_budget(monkeypatch):

@@ -173,13 +173,15 @@ class Controller:
     def fresh_state(self, n: int | None = None, y0: Any = 0.0) -> np.ndarray:
         """The state (n, n_s), float64, C-contiguous, that :meth:`reset` with the same
         arguments starts from; this controller is not changed."""
-        n = self.batch_size if n is None else int(n)
-        if self.batch_size not in (1, n):
+        size = self.batch_size
+        n = size if n is None else int(n)
+        if size not in (1, n):
             raise MaglevError(
-                f"n must match the controller's {self.batch_size} per-run parameter sets; got {n}"
+                f"n must match the controller's {size} per-run parameter sets; got {n}"
             )
-        y0 = np.broadcast_to(np.asarray(y0, dtype=float), (n,)).copy()
-        return np.ascontiguousarray(self._initial_state(y0), dtype=float)
+        start = np.empty(n)
+        start[...] = y0  # a scalar, (1,) or (n,); a ValueError for any other shape
+        return np.ascontiguousarray(self._initial_state(start), dtype=float)
 
     @property
     def state(self) -> np.ndarray:

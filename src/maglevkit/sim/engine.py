@@ -121,6 +121,9 @@ class Save:
 #: :data:`~maglevkit.sim.trajectory.OUTCOMES` as an array, indexed by outcome code.
 _OUTCOME_NAMES = np.array(OUTCOMES)
 
+#: The channels of a controller without a reference model.
+_CHANNELS_NO_MODEL = tuple(c for c in CHANNELS if c not in ("xm", "vm"))
+
 #: The defaults of :func:`simulate` (frozen, so one of each serves every call).
 _RULES = OutcomeRules()
 _SAVE = Save()
@@ -593,11 +596,12 @@ def _joined(parts: list[np.ndarray]) -> np.ndarray:
     return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
-def _batch_size(scenario: Scenario, controller: Any) -> int:
-    """The batch size n that the scenario's and the controller's sizes (1 or n) agree on."""
-    sizes = {"scenario": scenario.batch_size, "controller": controller.batch_size}
-    n = max(sizes.values())
-    for name, size in sizes.items():
+def _batch_size(scenario: Scenario, params: np.ndarray) -> int:
+    """The batch size n that the scenario's and the controller's (its ``params`` rows)
+    sizes (1 or n) agree on."""
+    sizes = (("scenario", scenario.batch_size), ("controller", params.shape[0]))
+    n = max(sizes[0][1], sizes[1][1])
+    for name, size in sizes:
         if size not in (1, n):
             raise MaglevError(f"the {name}'s batch size must be 1 or {n} to match; got {size} runs")
     return n
@@ -622,9 +626,10 @@ def _save_channels(save: Save | tuple | list | None, controller: Any) -> tuple[S
     """The checked :class:`Save` and the channel names it keeps for this controller."""
     if not isinstance(save, Save):
         save = _SAVE if save is None else Save(channels=tuple(save))
-    has_model = len(controller.reference_slots) == 2
-    available = CHANNELS if has_model else tuple(c for c in CHANNELS if c not in ("xm", "vm"))
-    names = available if save.channels is None else save.channels
+    available = CHANNELS if len(controller.reference_slots) == 2 else _CHANNELS_NO_MODEL
+    if save.channels is None:
+        return save, available
+    names = save.channels
     for name in names:
         if name not in available:
             raise MaglevError(
@@ -693,7 +698,8 @@ def simulate(
     plant, ts, control_start, k_start, delay, q_limits, noise_std, _ = plant_args
     pp, current_mode = plant.pp, plant.current_mode
     stops = (plant.z_lo, plant.z_hi)
-    n = _batch_size(scenario, controller)
+    params = controller.params
+    n = _batch_size(scenario, params)
     n_t, z_init, v_init, y_init, seeds = scenario_args(scenario, plant_args, n)
     memory.require(
         f"a batch of {n} run(s) of {n_t:,} samples",
@@ -709,7 +715,6 @@ def simulate(
     clock = ClockArgs(ts, substeps, k_start, delay)
     # The runs' start, as the controller's reset would set it; the controller is unchanged.
     states = controller.fresh_state(n, y_init)
-    params = controller.params
 
     chunk = max(1, min(CHUNK_BYTES // (len(CHANNELS) * 8 * n_t), -(-n // _WORKERS)))
 
