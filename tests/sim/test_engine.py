@@ -233,6 +233,20 @@ def test_a_repeated_run_is_the_same_run_and_its_trajectory_is_its_own(paper_rig,
     assert again.metrics.as_dict() == fresh.metrics.as_dict()
 
 
+def test_a_run_starts_from_the_reset_state_whatever_the_controllers_own(paper_rig, make_pd):
+    pd = make_pd(paper_rig)
+    scenario = Scenario(duration=1.0, start_position=[0.0, 1e-3])
+    first = simulate(paper_rig, pd, scenario)
+    pd.reset(2, 2e-3)  # the controller's own state moves; a run starts from reset's
+    pd.update([1.5e-3, 1.7e-3], 1e-3)
+    again = simulate(paper_rig, pd, scenario)
+    afresh = simulate(paper_rig, make_pd(paper_rig), scenario)
+    assert afresh.z[1, 0] == 1e-3 and first.z[1, 0] == 1e-3
+    for name, values in afresh.channels.items():
+        np.testing.assert_array_equal(first.channels[name], values, err_msg=name)
+        np.testing.assert_array_equal(again.channels[name], values, err_msg=name)
+
+
 def test_a_bad_nominal_rig_is_refused_every_time(paper_rig, make_pd):
     other = paper_rig.with_(sample_time=2e-3)
     for _ in range(2):

@@ -321,6 +321,49 @@ def scenario_args(scenario: Scenario, rig: RigArgs, n: int) -> ScenarioArgs:
     return args
 
 
+class StartArgs(NamedTuple):
+    """What :func:`simulate` reads of a controller for the runs of a scenario on a rig,
+    worked out once per controller and :class:`ScenarioArgs` (:func:`start_args`)."""
+
+    #: :func:`compiled_loop` for the controller's kernel and the rig's force law.
+    loop: Any
+    #: The state columns of the controller's reference model.
+    model: ModelSlots
+    #: The runs' start, as the controller's reset would set it, (n, n_s): kept, so the
+    #: loop gets a copy.
+    states: np.ndarray
+
+
+#: :func:`start_args` of the last runs simulated: (controller, scenario args, args) by ids.
+_STARTS: dict[tuple[int, int], tuple[Any, ScenarioArgs, StartArgs]] = {}
+
+#: How many (controller, scenario args) pairs :data:`_STARTS` keeps.
+_STARTS_KEPT = 8
+
+
+def start_args(controller: Any, rig: RigArgs, runs: ScenarioArgs) -> StartArgs:
+    """:class:`StartArgs` of ``controller`` for ``runs`` (worked out on the rig read as
+    ``rig``), kept for the last :data:`_STARTS_KEPT` pairs: a controller's parameters are
+    fixed when it is built, and its start state depends on them and the start readings
+    alone (:meth:`~maglevkit.control.base.Controller.fresh_state`; its current state is
+    not read, and not changed)."""
+    key = (id(controller), id(runs))
+    kept = _STARTS.get(key)
+    if kept is not None and kept[0] is controller and kept[1] is runs:
+        return kept[2]
+    slots = tuple(int(c) for c in controller.reference_slots)
+    args = StartArgs(
+        compiled_loop(type(controller).kernel, rig.plant.pp),
+        ModelSlots(len(slots) == 2, *(slots or (0, 0))),
+        controller.fresh_state(runs.z0.size, runs.y0),
+    )
+    args.states.flags.writeable = False
+    if len(_STARTS) >= _STARTS_KEPT:
+        del _STARTS[next(iter(_STARTS))]
+    _STARTS[key] = (controller, runs, args)
+    return args
+
+
 @njit
 def _hold(out, k, j):
     """From sample j on, run k keeps the values recorded at sample j - 1 (or j if j == 0)."""
@@ -696,11 +739,12 @@ def simulate(
     save, names = _save_channels(save, controller)
     plant_args = rig_args(rig, nominal)
     plant, ts, control_start, k_start, delay, q_limits, noise_std, _ = plant_args
-    pp, current_mode = plant.pp, plant.current_mode
+    current_mode = plant.current_mode
     stops = (plant.z_lo, plant.z_hi)
     params = controller.params
     n = _batch_size(scenario, params)
-    n_t, z_init, v_init, y_init, seeds = scenario_args(scenario, plant_args, n)
+    run_args = scenario_args(scenario, plant_args, n)
+    n_t, z_init, v_init, _, seeds = run_args
     memory.require(
         f"a batch of {n} run(s) of {n_t:,} samples",
         sample_bytes(n, n_t),
@@ -709,12 +753,9 @@ def simulate(
     )
     t = _grid(n_t, ts)
     window = max(1, int(round(rules.window / ts)))
-    loop = compiled_loop(type(controller).kernel, pp)
-    slots = tuple(int(c) for c in controller.reference_slots)
-    model = ModelSlots(len(slots) == 2, *(slots or (0, 0)))
+    loop, model, start = start_args(controller, plant_args, run_args)
     clock = ClockArgs(ts, substeps, k_start, delay)
-    # The runs' start, as the controller's reset would set it; the controller is unchanged.
-    states = controller.fresh_state(n, y_init)
+    states = start.copy()  # the loop updates the states in place
 
     chunk = max(1, min(CHUNK_BYTES // (len(CHANNELS) * 8 * n_t), -(-n // _WORKERS)))
 
