@@ -802,10 +802,13 @@ def simulate(
         with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
             parts = list(pool.map(run_chunk, firsts))
     codes, ends, metrics, kept = zip(*parts, strict=True)
+    channels = kept[0] if len(kept) == 1 else {
+        name: np.concatenate([part[name] for part in kept]) for name in names
+    }
 
     return Trajectory(
         t[:: save.every].copy(),  # the grid is kept (_grid): the trajectory's own copy
-        {name: _joined([part[name] for part in kept]) for name in names},
+        channels,
         _OUTCOME_NAMES[_joined(codes)],
         _joined(ends),
         metrics[0] if len(metrics) == 1 else Metrics.concatenate(list(metrics)),
