@@ -13,8 +13,9 @@ At each sample ``t_j = j Ts`` of run k the engine, in one compiled loop:
    zeroed. Resting on the support before lift-off is the normal initial state.
 
 A run whose state becomes non-finite or leaves the divergence bounds stops integrating;
-its channels then hold their last finite values. Outcomes and metrics are computed from
-the full-resolution samples; see ``docs/simulation.md`` for the definitions.
+its channels then hold their last finite values. Outcomes and metrics are those of the
+full-resolution samples; the loop keeps only ``z`` at every sample and sums the rest as it
+goes. See ``docs/simulation.md`` for the definitions.
 """
 
 from __future__ import annotations
@@ -37,18 +38,27 @@ from maglevkit import memory
 from maglevkit.errors import MaglevError
 from maglevkit.memory import BUDGET_MB
 from maglevkit.plant.kernels import actuate, kind_measure, measure_many
-from maglevkit.plant.vectors import HALL_SENSOR, MODE_CURRENT, PP, SENSOR_HALL, SP
-from maglevkit.sim.metrics import Metrics, step_metrics
-from maglevkit.sim.outcomes import classify
+from maglevkit.plant.vectors import ACTUATOR, HALL_SENSOR, MODE_CURRENT, PP, SENSOR_HALL, SP
+from maglevkit.sim.metrics import (
+    Metrics,
+    add_sample,
+    metric_window,
+    new_sums,
+    window_metrics,
+    window_sums,
+)
+from maglevkit.sim.outcomes import classify, final_start
 from maglevkit.sim.scenario import Scenario, sample_index
 from maglevkit.sim.stepper import advance_runs
 from maglevkit.sim.trajectory import CHANNELS, OUTCOMES, Trajectory
 from maglevkit.validate import in_range, integer, positive
 
 _Z, _Y, _V, _I, _U, _Q, _R, _XM, _VM = range(len(CHANNELS))
+_N_CHANNELS = len(CHANNELS)
 
-#: Entries of a Hall sensor's vector (the head and its block).
+#: Entries of a Hall sensor's vector (the head and its block), of the actuator vector.
 _HALL_LENGTH = HALL_SENSOR.stop
+_ACTUATOR_LENGTH = ACTUATOR.stop
 
 #: Bytes of full-resolution samples per chunk of a batch (a batch runs in chunks of runs).
 CHUNK_BYTES = 64_000_000
@@ -364,31 +374,76 @@ def start_args(controller: Any, rig: RigArgs, runs: ScenarioArgs) -> StartArgs:
     return args
 
 
-@njit
-def _hold(out, k, j):
-    """From sample j on, run k keeps the values recorded at sample j - 1 (or j if j == 0)."""
-    src = max(j - 1, 0)
-    for c in range(out.shape[0]):
-        v = out[c, k, src]
-        for jj in range(j, out.shape[2]):
-            out[c, k, jj] = v
+class Recording(NamedTuple):
+    """What the loop keeps of the m runs of a chunk (filled in place): no full-resolution
+    channel but ``z``; the metrics' sums and the outcomes' final window as it goes."""
+
+    #: The position at every sample, m, (T, m): sample-major, the metrics' and the
+    #: outcomes' input.
+    z: np.ndarray
+    #: The first C channels of :data:`CHANNELS` (as many as the saved ones need) at every
+    #: ``every``-th sample, (C, m, T').
+    kept: np.ndarray
+    every: int
+    #: The command u and the amplifier output q from sample ``tail_start`` on (the
+    #: outcomes' final window), (2, T - tail_start, m).
+    tail: np.ndarray
+    tail_start: int
+    #: The metrics' running sums (:func:`~maglevkit.sim.metrics.add_sample`) over the
+    #: samples from ``first`` on, (3, m); their final part from ``final_from`` on.
+    sums: np.ndarray
+    first: int
+    final_from: int
+
+
+@njit(inline="always")
+def _record(rec, k, j, saved, values):
+    """Record run k's ``values`` (a tuple in :data:`CHANNELS` order) as its sample j: its
+    position, its kept channels if j is their sample ``saved`` (-1 if it is not kept), its
+    final window's u and q and its metrics' sums."""
+    rec.z[j, k] = values[_Z]
+    if saved >= 0:
+        for c in range(rec.kept.shape[0]):
+            rec.kept[c, k, saved] = values[c]
+    if j >= rec.tail_start:
+        rec.tail[0, j - rec.tail_start, k] = values[_U]
+        rec.tail[1, j - rec.tail_start, k] = values[_Q]
+    if j >= rec.first:
+        add_sample(rec.sums, k, values[_Z], values[_R], values[_I], j >= rec.final_from)
+
+
+@njit(inline="always")
+def _saved(rec, j):
+    """Sample j's index among the kept samples, -1 if it is not kept."""
+    return j // rec.every if j % rec.every == 0 else -1
 
 
 @njit
+def _hold(rec, held, k, j):
+    """From sample j on, run k keeps the values it was recorded with last, ``held[:, k]``."""
+    values = to_fixed_tuple(held[:, k].copy(), _N_CHANNELS)
+    for jj in range(j, rec.z.shape[0]):
+        _record(rec, k, jj, _saved(rec, jj), values)
+
+
+@njit(inline="always")
 def _finite_or(x, fallback):
     """``x`` if it is finite, else ``fallback``."""
     return x if np.isfinite(x) else fallback
 
 
-def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
+def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, rec, stop):
     """The time loop of the m runs of a chunk, all runs at each sample (steps 1-5 above).
 
     At each sample, a pass over the runs measures (for a batch read through a Hall sensor
     and a quantizing A/D, ``HALL_READINGS``: :func:`_hall_readings`), a second runs the
-    controller, actuates and records (one run at a time: the controller's kernel updates
-    its state row); then :func:`~maglevkit.sim.stepper.advance_runs` integrates every run
+    controller (one run at a time: the controller's kernel updates its state row), a third
+    actuates (for a batch, ``ACTUATIONS``: :func:`_actuations`), a fourth records what
+    ``rec`` keeps; then :func:`~maglevkit.sim.stepper.advance_runs` integrates every run
     over the interval, runs innermost (vectorized). A run that stops is skipped by the
-    second pass from then on (its lanes are still measured and integrated, and ignored).
+    controller's and the recording pass from then on (its lanes are still measured,
+    actuated and integrated, and ignored); its remaining samples are recorded at once with
+    its last values.
 
     It calls the controller's kernel ``u = control(p, s, y, r)`` by the global name
     ``control`` and integrates under the force law ``LAW``: :func:`compiled_loop` compiles
@@ -410,8 +465,9 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
         Reference, spike, force, added mass and noise per sample.
     max_speed, max_current : float
         Divergence bounds, m/s and A.
-    out : ndarray (len(CHANNELS), m, T)
-        Filled with the channels, in :data:`CHANNELS` order.
+    rec : Recording
+        Filled with the positions, the kept channels, the final window's u and q and the
+        metrics' sums.
     stop : ndarray (m,) of int64
         Filled with the sample at which each run stopped integrating (T if it did not).
     """
@@ -419,7 +475,7 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     ts, substeps, k_start, delay = clock
     ref, spike, force, mass, noise, z0, v0 = inputs
     m = S.shape[0]
-    n_t = out.shape[2]
+    n_t = rec.z.shape[0]
     h = ts / substeps
     # The runs' state and held inputs, (m,) each (structure of arrays).
     z = z0.copy()
@@ -428,7 +484,8 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     u = np.zeros(m)
     q = np.zeros(m)
     dm = np.zeros(m)
-    buf = np.zeros((m, delay + 1))
+    buf = np.zeros((delay + 1, m))  # the delay line: a slot of each run's commands per row
+    held = np.zeros((len(CHANNELS), m))  # the values recorded last (0 before sample 0)
     alive = np.ones(m, dtype=np.bool_)
     stop[:] = n_t
     y = np.zeros(m)
@@ -437,9 +494,11 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
     hall_adc = sensor == SENSOR_HALL and adc_on
     current_source = pp[PP.mode] == MODE_CURRENT  # derivs' coil law (a lag when tau > 0)
     shared_p = P.shape[0] == 1
+    shared_r = ref.shape[0] == 1
     p0 = P[0]
+    kept_at = 0
     for j in range(n_t):
-        slot = j % (delay + 1)  # the command's slot in a run's delay line
+        slot = j % (delay + 1)  # the command's slot in the delay line
         due = (j + 1) % (delay + 1)  # the slot of the command applied now
         noise_j = noise[j]
         spike_j = spike[0, j]
@@ -448,36 +507,50 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
         else:
             for k in range(m):
                 y[k] = kind_measure(sensor, adc_on, sp, z[k], i[k], noise_j[k], u[k]) + spike_j
+        # Steps 2 and 3: for a batch, a pass over the runs each (the actuator's vectorized);
+        # a run alone has them at the head of the recording pass (one pass: 0.25 ms less
+        # per 10 s run). Before the control start u = 0 A and the kernel is not called.
+        if m > 1:
+            if j >= k_start:
+                for k in range(m):
+                    if alive[k]:
+                        p = p0 if shared_p else P[k]
+                        u[k] = control(p, S[k], y[k], ref[0 if shared_r else k, j])  # noqa: F821
+                    buf[slot, k] = u[k]
+            ACTUATIONS(ap, buf[due], q)  # noqa: F821 (compiled_loop's)
+        saved = kept_at // rec.every if j == kept_at else -1
+        if j == kept_at:
+            kept_at += rec.every
         for k in range(m):
             if not alive[k]:
                 continue
-            p = p0 if shared_p else P[k]
-            s = S[k]
-            yk = y[k]
-            r = ref[0 if ref.shape[0] == 1 else k, j]
-            uk = control(p, s, yk, r) if j >= k_start else 0.0  # noqa: F821 (per kernel)
-            u[k] = uk
-            buf[k, slot] = uk
-            qk = actuate(ap, buf[k, due])
-            q[k] = qk
+            if m == 1:
+                if j >= k_start:
+                    u[k] = control(p0, S[k], y[k], ref[0, j])  # noqa: F821
+                    buf[slot, k] = u[k]
+                q[k] = actuate(ap, buf[due, k])
             if current_mode:
-                i[k] = qk
-            ik = i[k]
-            prev = max(j - 1, 0)
-            out[_Z, k, j] = z[k]
-            out[_V, k, j] = v[k]
-            out[_R, k, j] = r
-            out[_Y, k, j] = _finite_or(yk, out[_Y, k, prev])
-            out[_U, k, j] = _finite_or(uk, out[_U, k, prev])
-            out[_Q, k, j] = _finite_or(qk, out[_Q, k, prev])
-            out[_I, k, j] = _finite_or(ik, out[_I, k, prev])
-            if model.present:
-                out[_XM, k, j] = _finite_or(s[model.x_m], out[_XM, k, prev])
-                out[_VM, k, j] = _finite_or(s[model.v_m], out[_VM, k, prev])
+                i[k] = q[k]
+            yk, uk, qk, ik = y[k], u[k], q[k], i[k]
+            xm, vm = (S[k, model.x_m], S[k, model.v_m]) if model.present else (0.0, 0.0)
+            values = (
+                z[k],
+                _finite_or(yk, held[_Y, k]),
+                v[k],
+                _finite_or(ik, held[_I, k]),
+                _finite_or(uk, held[_U, k]),
+                _finite_or(qk, held[_Q, k]),
+                ref[0 if shared_r else k, j],
+                _finite_or(xm, held[_XM, k]),
+                _finite_or(vm, held[_VM, k]),
+            )
+            for c in range(_N_CHANNELS):
+                held[c, k] = values[c]
+            _record(rec, k, j, saved, values)
             if not (np.isfinite(yk) and np.isfinite(uk) and np.isfinite(qk) and np.isfinite(ik)):
                 alive[k] = False
                 stop[k] = j
-                _hold(out, k, j + 1)
+                _hold(rec, held, k, j + 1)
                 continue
             dm[k] = mass[0 if mass.shape[0] == 1 else k, j]
         if j == n_t - 1:
@@ -495,15 +568,15 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, out, stop):
             ):
                 alive[k] = False
                 stop[k] = j + 1
-                _hold(out, k, j + 1)
+                _hold(rec, held, k, j + 1)
 
 
 #: The loop compiled in this process for each controller kernel and force law
 #: (:func:`compiled_loop`).
 _LOOPS: dict[Any, Any] = {}
 
-#: The batch's Hall readings compiled in this process (:func:`_compiled_readings`).
-_READINGS: dict[str, Any] = {}
+#: The batch's passes compiled in this process (:func:`_compiled_pass`).
+_PASSES: dict[tuple, Any] = {}
 
 #: The folders whose modules the compiled loop is made of (the controllers' kernels, the
 #: plant's kernels, the integrator and this module).
@@ -530,15 +603,27 @@ def _hall_readings(sp, z, i, noise, u, spike, y):
         y[k] = kind_measure(SENSOR_HALL, True, head, z[k], i[k], noise[k], u[k]) + spike
 
 
-def _compiled_readings(stamp: str) -> Any:
-    """:func:`_hall_readings` compiled and cached under the digest ``stamp`` of the
-    modules it is made of (Numba's cache watches this module's file only)."""
-    if stamp not in _READINGS:
-        name = f"_hall_readings_{stamp}"
-        copy = types.FunctionType(_hall_readings.__code__, globals(), name)
+def _actuations(ap, u, q):
+    """Step 3 for the m runs of a batch: each run's amplifier output for its command ``u``
+    (m,) A, V or A into ``q`` (m,); :func:`~maglevkit.plant.kernels.actuate`'s arithmetic,
+    with the actuator vector taken into a tuple first, so that LLVM vectorizes the pass (as
+    :func:`_hall_readings`')."""
+    head = to_fixed_tuple(ap, _ACTUATOR_LENGTH)
+    for k in range(u.size):
+        q[k] = actuate(head, u[k])
+
+
+def _compiled_pass(fn: Any, stamp: str) -> Any:
+    """A batch's pass ``fn`` (:func:`_hall_readings`, :func:`_actuations`) compiled and
+    cached under the digest ``stamp`` of the modules it is made of (Numba's cache watches
+    this module's file only)."""
+    key = (fn.__name__, stamp)
+    if key not in _PASSES:
+        name = f"{fn.__name__}_{stamp}"
+        copy = types.FunctionType(fn.__code__, globals(), name)
         copy.__qualname__ = name
-        _READINGS[stamp] = njit(nogil=True, error_model="numpy", cache=True)(copy)
-    return _READINGS[stamp]
+        _PASSES[key] = njit(nogil=True, error_model="numpy", cache=True)(copy)
+    return _PASSES[key]
 
 
 def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
@@ -568,8 +653,10 @@ def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
         own = Path(py.__code__.co_filename)
         stamp = _sources_stamp([*files, own]) if own.is_file() else None
         name = re.sub(r"\W", "_", f"_loop_{py.__module__}_{py.__name__}_law{law}_{stamp}")
+        passes = _sources_stamp(files)
         scope = {**globals(), "control": kernel, "LAW": law,
-                 "HALL_READINGS": _compiled_readings(_sources_stamp(files))}
+                 "HALL_READINGS": _compiled_pass(_hall_readings, passes),
+                 "ACTUATIONS": _compiled_pass(_actuations, passes)}
         copy = types.FunctionType(_loop.__code__, scope, name)
         copy.__qualname__ = name
         copy.__doc__ = _loop.__doc__
@@ -616,6 +703,14 @@ def _grid(n_t: int, ts: float) -> np.ndarray:
 def _kept_grid(n_t: int, ts: float) -> np.ndarray:
     """:func:`_grid`'s kept times."""
     return np.arange(n_t) * ts
+
+
+@functools.lru_cache(maxsize=8)
+def _windows(n_t: int, ts: float, control_start: float) -> tuple[int, int, float]:
+    """The metrics' window of runs of ``n_t`` samples of ``ts`` s controlled from
+    ``control_start`` s on (:func:`~maglevkit.sim.metrics.metric_window`: first sample,
+    samples of the final part, step), worked out once per grid (36 us)."""
+    return metric_window(_grid(n_t, ts), control_start)
 
 
 def _noise(seeds: np.ndarray, n_t: int, std: float) -> np.ndarray:
@@ -752,22 +847,38 @@ def simulate(
         "shorten the duration, run fewer runs at once, or raise memory_budget",
     )
     t = _grid(n_t, ts)
-    window = max(1, int(round(rules.window / ts)))
+    window_samples = max(1, int(round(rules.window / ts)))
     loop, model, start = start_args(controller, plant_args, run_args)
     clock = ClockArgs(ts, substeps, k_start, delay)
     states = start.copy()  # the loop updates the states in place
 
     chunk = max(1, min(CHUNK_BYTES // (len(CHANNELS) * 8 * n_t), -(-n // _WORKERS)))
+    first, n_final, ts_grid = _windows(n_t, ts, control_start)
+    tail_start = final_start(k_start, n_t, window_samples)
+    # The loop keeps z at every sample, and the first channels up to the last one saved at
+    # the saved samples (none when z at every sample is all that is saved).
+    z_alone = save.every == 1 and tuple(names) == ("z",)
+    n_channels = 0 if z_alone else 1 + max(map(CHANNELS.index, names))
+    # With r and i kept at every sample, the metrics' sums are added up from them after the
+    # loop (faster for a run alone), else in the loop as it goes: the same sums.
+    sums_after = save.every == 1 and n_channels > max(_R, _I)
+    n_kept = t[:: save.every].size
 
-    def run_chunk(first: int) -> tuple:
-        rows = slice(first, min(first + chunk, n))
+    def run_chunk(first_run: int) -> tuple:
+        rows = slice(first_run, min(first_run + chunk, n))
         m = rows.stop - rows.start
         sig = scenario.signals(ts, control_start, rows)
         noise = _noise(seeds[rows], n_t, noise_std)
-        # Every sample of the channels is written by the loop; a reading's fallback at
-        # j = 0 is the zero of sample 0. The model's channels only with a model.
-        out = np.empty((len(CHANNELS) if model.present else _XM, m, n_t))
-        out[:, :, 0] = 0.0
+        rec = Recording(
+            np.empty((n_t, m)),
+            np.empty((n_channels, m, n_kept)),
+            save.every,
+            np.empty((2, n_t - tail_start, m)),
+            tail_start,
+            new_sums(m),
+            n_t if sums_after else first,
+            n_t - n_final,
+        )
         stop = np.empty(m, dtype=np.int64)
         p = params if params.shape[0] == 1 else params[rows]
         inputs = InputArgs(
@@ -781,18 +892,18 @@ def simulate(
         )
         states_k = np.ascontiguousarray(states[rows])
         loop(p, states_k, model, plant, clock, inputs, rules.max_speed, rules.max_current,
-             out, stop)
+             rec, stop)
         del sig, noise, inputs  # free the inputs before the metrics' temporaries (memory budget)
-        z = out[_Z]
-        code = classify(z, out[_U], out[_Q], stop, k_start, window, *stops, *q_limits,
+        code = classify(rec.z, rec.tail[0], rec.tail[1], stop, k_start, *stops, *q_limits,
                         p[:, list(controller.limit_columns)], rules.saturation_fraction)
-        metrics = step_metrics(t, z, out[_R], out[_I], start=control_start)
-        # Every sample kept: views of ``out`` (no copy); decimated: small copies.
-        kept = {
-            name: out[CHANNELS.index(name)] if save.every == 1
-            else out[CHANNELS.index(name), :, :: save.every].copy()
-            for name in names
-        }
+        sums = rec.sums
+        if sums_after:
+            zw, rw, iw = (rec.kept[c, :, first:] for c in (_Z, _R, _I))
+            sums = window_sums(zw, rw, iw, n_t - first - n_final)
+        metrics = window_metrics(t[first:], rec.z[first:], sums, n_final, ts_grid)
+        kept = {name: rec.kept[CHANNELS.index(name)] for name in names if n_channels}
+        if n_channels == 0:
+            kept["z"] = np.ascontiguousarray(rec.z.T)  # run-major; a run alone: a view
         return code, t[np.minimum(stop, n_t - 1)], metrics, kept
 
     firsts = range(0, n, chunk)

@@ -95,6 +95,28 @@ class Metrics:
         return cls(*(np.concatenate([getattr(p, name) for p in parts]) for name in METRIC_NAMES))
 
 
+#: Default settling band, a fraction of the step size.
+THRESHOLD = 0.02
+#: Default length of the final window whose means give the final values, s.
+FINAL_WINDOW = 0.2
+
+
+def metric_window(t: np.ndarray, start: float, final_window: float = FINAL_WINDOW) -> tuple:
+    """The metrics' window on the uniform grid ``t`` (T,) s: ``(first, n_final, ts)``, its
+    first sample (``t >= start``), the samples of its final part and the grid's step, s."""
+    final_window = positive("final_window", final_window)
+    ts = t[1] - t[0] if t.size > 1 else 1.0
+    tol = 1e-9 * ts
+    after = t >= start - tol
+    if not after.any():
+        raise MaglevError(f"start must leave at least one sample; got {start!r} s")
+    # The window and its final part are tails of the grid.
+    first = int(np.argmax(after))
+    tw = t[first:]
+    n_final = int(np.count_nonzero(tw >= tw[-1] - final_window + tol))
+    return first, n_final, float(ts)
+
+
 def step_metrics(
     t: np.ndarray,
     z: np.ndarray,
@@ -102,8 +124,8 @@ def step_metrics(
     i: np.ndarray,
     *,
     start: float,
-    threshold: float = 0.02,
-    final_window: float = 0.2,
+    threshold: float = THRESHOLD,
+    final_window: float = FINAL_WINDOW,
 ) -> Metrics:
     """Step-response metrics of runs sampled on a uniform grid (module docstring).
 
@@ -126,66 +148,101 @@ def step_metrics(
         Arrays of shape (n,) (n = 1 for 1-D input).
     """
     threshold = in_range("threshold", threshold, 0.0, 1.0)
-    final_window = positive("final_window", final_window)
     t = np.asarray(t, dtype=float)
     z, r, i = np.broadcast_arrays(*(np.atleast_2d(np.asarray(a, dtype=float)) for a in (z, r, i)))
-    ts = t[1] - t[0] if t.size > 1 else 1.0
-    tol = 1e-9 * ts
-    after = t >= start - tol
-    if not after.any():
-        raise MaglevError(f"start must leave at least one sample; got {start!r} s")
-    # The window and its final part are tails of the grid: views, no copies.
-    first = int(np.argmax(after))
-    tw = t[first:]
-    n_final = int(np.count_nonzero(tw >= tw[-1] - final_window + tol))
-    settling, overshoot, error, abs_error, peak, final = _window_metrics(
-        tw, z[:, first:], r[:, first:], i[:, first:], n_final, threshold
-    )
-    return Metrics(settling, overshoot, error, abs_error * ts, peak, final)
+    first, n_final, ts = metric_window(t, start, final_window)
+    sums = window_sums(z[:, first:], r[:, first:], i[:, first:], z.shape[1] - first - n_final)
+    return window_metrics(t[first:], z[:, first:].T, sums, n_final, ts, threshold)
+
+
+def window_metrics(
+    tw: np.ndarray,
+    zw: np.ndarray,
+    sums: np.ndarray,
+    n_final: int,
+    ts: float,
+    threshold: float = THRESHOLD,
+) -> Metrics:
+    """The metrics from the positions over the window and its running sums.
+
+    ``tw`` (W,) holds the window's times, s; ``zw`` (W, n) the runs' positions over it, m
+    (sample-major, as the simulator records them);
+    ``sums`` (3, n) the running sums of :func:`add_sample` over it (the simulator adds each
+    sample as it goes); the last ``n_final`` samples are the final part.
+    """
+    settling, overshoot, error, final = _position_metrics(tw, zw, sums[2], n_final, threshold)
+    return Metrics(settling, overshoot, error, sums[0] * ts, sums[1], final)
+
+
+def new_sums(n: int) -> np.ndarray:
+    """Running sums of n runs before their first sample, (3, n): see :func:`add_sample`."""
+    sums = np.zeros((3, n))
+    sums[1] = -np.inf
+    return sums
+
+
+@njit(inline="always")
+def add_sample(sums, k, z, r, i, final):
+    """Add one window sample of run k (position ``z`` m, reference ``r`` m, current ``i`` A)
+    to its running sums ``sums`` (3, n): the IAE without its factor ``Ts``, the peak
+    ``|i|`` (a NaN propagates, as in NumPy) and, if ``final``, the sum of ``r`` over the
+    final part. The samples must come in time order (the sums' last bits depend on it)."""
+    sums[0, k] += abs(r - z)
+    sums[1, k] = _nan_max(sums[1, k], abs(i))
+    if final:
+        sums[2, k] += r
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _window_metrics(tw, zw, rw, iw, n_final, threshold):
-    """The metrics of each run over the window (module docstring), the IAE without its
-    factor ``Ts``: a tuple of (n,) arrays in :data:`METRIC_NAMES` order.
-
-    ``tw`` (W,) holds the window's times, s; ``zw``, ``rw``, ``iw`` (n, W) the runs'
-    position m, reference m and current A over it; the last ``n_final`` samples are the
-    final window. Each run's sums run over its samples in time order, so a run's metrics
-    do not depend on the other runs of the batch; a NaN sample propagates into the
-    maxima as in NumPy.
-    """
+def window_sums(zw, rw, iw, final_from):
+    """The running sums (3, n) of :func:`add_sample` over the window's samples ``zw``,
+    ``rw``, ``iw`` (n, W) of each run, in time order; the final part starts at window
+    sample ``final_from``."""
     n, w = zw.shape
-    settling, overshoot, error = np.empty(n), np.empty(n), np.empty(n)
-    abs_error, peak_current, final = np.empty(n), np.empty(n), np.empty(n)
+    sums = np.zeros((3, n))
     for k in range(n):
-        zsum = 0.0
-        rsum = 0.0
-        for j in range(w - n_final, w):
-            zsum += zw[k, j]
-            rsum += rw[k, j]
-        zf = zsum / n_final
-        dz = zf - zw[k, 0]  # data index: the window's first sample
-        band = threshold * abs(dz)
-        direction = np.sign(dz)
-        settled = 0  # one past the last sample outside the band
-        excess = -np.inf
-        iae = 0.0
-        peak = -np.inf
+        sums[1, k] = -np.inf
         for j in range(w):
-            off = zw[k, j] - zf
-            if abs(off) >= band:
-                settled = j + 1
-            excess = _nan_max(excess, direction * off)
-            iae += abs(rw[k, j] - zw[k, j])
-            peak = _nan_max(peak, abs(iw[k, j]))
-        settling[k] = tw[settled] - tw[0] if settled < w else np.inf  # data index: as above
-        overshoot[k] = 100.0 * _nan_max(excess, 0.0) / abs(dz) if dz != 0.0 else 0.0
-        error[k] = rsum / n_final - zf
-        abs_error[k] = iae
-        peak_current[k] = peak
-        final[k] = zf
-    return settling, overshoot, error, abs_error, peak_current, final
+            add_sample(sums, k, zw[k, j], rw[k, j], iw[k, j], j >= final_from)
+    return sums
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _position_metrics(tw, zw, rsum, n_final, threshold):
+    """Settling time, overshoot, steady-state error and final value of each run (module
+    docstring), (n,) arrays, from its positions ``zw`` (W, n) m over the window ``tw`` (W,)
+    s and the sum ``rsum`` (n,) m of its reference over the final ``n_final`` samples.
+
+    Each run's sums run over its samples in time order (the passes go sample by sample,
+    the runs innermost), so a run's metrics do not depend on the other runs of the batch;
+    a NaN sample propagates into the maxima as in NumPy.
+    """
+    w, n = zw.shape
+    zf = np.zeros(n)
+    for j in range(w - n_final, w):
+        for k in range(n):
+            zf[k] += zw[j, k]
+    settled = np.zeros(n, dtype=np.int64)  # one past the last sample outside the band
+    excess = np.full(n, -np.inf)
+    band, direction = np.empty(n), np.empty(n)
+    for k in range(n):
+        zf[k] /= n_final
+        dz = zf[k] - zw[0, k]  # data index: the window's first sample
+        band[k] = threshold * abs(dz)
+        direction[k] = np.sign(dz)
+    for j in range(w):
+        for k in range(n):
+            off = zw[j, k] - zf[k]
+            if abs(off) >= band[k]:
+                settled[k] = j + 1
+            excess[k] = _nan_max(excess[k], direction[k] * off)
+    settling, overshoot, error = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        dz = zf[k] - zw[0, k]
+        settling[k] = tw[settled[k]] - tw[0] if settled[k] < w else np.inf  # data index
+        overshoot[k] = 100.0 * _nan_max(excess[k], 0.0) / abs(dz) if dz != 0.0 else 0.0
+        error[k] = rsum[k] / n_final - zf[k]
+    return settling, overshoot, error, zf
 
 
 @njit(inline="always")

@@ -1,7 +1,8 @@
 """A run's outcome from its full-resolution samples (definitions in ``docs/simulation.md``).
 
-Each run is classified on its own, in one compiled pass over its samples, from the weakest
-outcome to the strongest: ``saturated``, ``fell``, ``hit_solenoid``, ``diverged``.
+Each run is classified on its own, in one compiled pass over its positions and its final
+window's commands and outputs, from the weakest outcome to the strongest: ``saturated``,
+``fell``, ``hit_solenoid``, ``diverged``.
 """
 
 from __future__ import annotations
@@ -24,20 +25,28 @@ def _pinned(x, limit):
     return np.isfinite(limit) and abs(x - limit) <= 1e-9 * max(1.0, abs(limit))
 
 
+def final_start(k_start: int, n_t: int, window: int) -> int:
+    """The first sample of the final window of ``window`` samples in a run of ``n_t``
+    samples controlled from sample ``k_start`` on: the samples whose ``u``, ``q``
+    :func:`classify` judges."""
+    return max(k_start, n_t - window)
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def classify(z, u, q, stop, k_start, window, z_lo, z_hi, q_lo, q_hi, u_limits, fraction):
+def classify(z, u, q, stop, k_start, z_lo, z_hi, q_lo, q_hi, u_limits, fraction):
     """Outcome codes (indices into :data:`OUTCOMES`), (m,) int64.
 
     Parameters
     ----------
-    z, u, q : ndarray (m, T)
-        Full-resolution position m, command A and amplifier output V or A.
+    z : ndarray (T, m)
+        Full-resolution position, m (sample-major).
+    u, q : ndarray (W, m)
+        Command A and amplifier output V or A over the final window, the last W samples
+        (from :func:`final_start` on).
     stop : ndarray (m,) of int64
         The sample at which each run stopped integrating (T if it did not): diverged.
     k_start : int
         First controlled sample.
-    window : int
-        Samples of the final window (judged from ``max(k_start, T - window)`` on).
     z_lo, z_hi : float
         The stops, m: a run that never leaves ``z_lo`` after ``k_start``, or is back on
         it in the final window after its first lift-off, fell; one that reaches ``z_hi``
@@ -49,33 +58,36 @@ def classify(z, u, q, stop, k_start, window, z_lo, z_hi, q_lo, q_hi, u_limits, f
     fraction : float
         Share of the final window's samples at a limit from which a run is saturated.
     """
-    m, n_t = z.shape
-    first_last = max(k_start, n_t - window)
+    n_t, m = z.shape
+    first_last = n_t - u.shape[0]
+    lift_off = np.full(m, -1, dtype=np.int64)
+    hit = np.zeros(m, dtype=np.bool_)
+    for j in range(k_start, n_t):  # sample by sample, the runs innermost
+        for k in range(m):
+            if z[j, k] > z_lo and lift_off[k] < 0:
+                lift_off[k] = j
+            if z[j, k] >= z_hi:
+                hit[k] = True
+    grounded = np.zeros(m, dtype=np.bool_)
+    pinned = np.zeros(m, dtype=np.int64)
+    for j in range(first_last, n_t):
+        for k in range(m):
+            if z[j, k] <= z_lo and j > max(lift_off[k], k_start):
+                grounded[k] = True
+            row = 0 if u_limits.shape[0] == 1 else k
+            qj, uj = q[j - first_last, k], u[j - first_last, k]
+            at_limit = _pinned(qj, q_lo) or _pinned(qj, q_hi)
+            for c in range(u_limits.shape[1]):
+                at_limit = at_limit or _pinned(uj, u_limits[row, c])
+            pinned[k] += at_limit
     codes = np.empty(m, dtype=np.int64)
     for k in range(m):
-        lift_off = -1
-        hit = False
-        for j in range(k_start, n_t):
-            if z[k, j] > z_lo and lift_off < 0:
-                lift_off = j
-            if z[k, j] >= z_hi:
-                hit = True
-        grounded = False
-        pinned = 0
-        row = 0 if u_limits.shape[0] == 1 else k
-        for j in range(first_last, n_t):
-            if z[k, j] <= z_lo and j > max(lift_off, k_start):
-                grounded = True
-            at_limit = _pinned(q[k, j], q_lo) or _pinned(q[k, j], q_hi)
-            for c in range(u_limits.shape[1]):
-                at_limit = at_limit or _pinned(u[k, j], u_limits[row, c])
-            pinned += at_limit
         code = LEVITATING
-        if pinned / (n_t - first_last) >= fraction:
+        if pinned[k] / (n_t - first_last) >= fraction:
             code = SATURATED
-        if lift_off < 0 or grounded:
+        if lift_off[k] < 0 or grounded[k]:
             code = FELL
-        if hit:
+        if hit[k]:
             code = HIT
         if stop[k] < n_t:
             code = DIVERGED
