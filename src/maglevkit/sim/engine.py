@@ -215,6 +215,14 @@ class RigArgs(NamedTuple):
     rest_reading: np.ndarray
 
 
+def _keep(cache: dict, key: Any, entry: Any, size: int) -> None:
+    """``cache[key] = entry``, first dropping the oldest entries so that at most ``size``
+    remain (safe when threads share the cache: ``list`` of a dict is taken at once)."""
+    for old in list(cache)[: max(0, len(cache) - size + 1)]:
+        cache.pop(old, None)
+    cache[key] = entry
+
+
 #: :func:`rig_args` of the last rigs simulated: (rig, nominal, args) by their ids.
 _RIGS: dict[tuple[int, int], tuple[Any, Any, RigArgs]] = {}
 
@@ -257,9 +265,7 @@ def rig_args(rig: Any, nominal: Any = None) -> RigArgs:
         measure_many(sp, np.full(1, stops[0]), rest, rest, rest),
     )
     args.rest_reading.flags.writeable = False
-    if len(_RIGS) >= _RIGS_KEPT:
-        del _RIGS[next(iter(_RIGS))]
-    _RIGS[key] = (rig, nominal, args)
+    _keep(_RIGS, key, (rig, nominal, args), _RIGS_KEPT)
     return args
 
 
@@ -325,9 +331,7 @@ def scenario_args(scenario: Scenario, rig: RigArgs, n: int) -> ScenarioArgs:
     args = ScenarioArgs(
         sample_index(scenario.duration, rig.ts) + 1, z_init, v_init, y_init, scenario.seeds(n)
     )
-    if len(_SCENARIOS) >= _SCENARIOS_KEPT:
-        del _SCENARIOS[next(iter(_SCENARIOS))]
-    _SCENARIOS[key] = (scenario, rig, args)
+    _keep(_SCENARIOS, key, (scenario, rig, args), _SCENARIOS_KEPT)
     return args
 
 
@@ -368,9 +372,7 @@ def start_args(controller: Any, rig: RigArgs, runs: ScenarioArgs) -> StartArgs:
         controller.fresh_state(runs.z0.size, runs.y0),
     )
     args.states.flags.writeable = False
-    if len(_STARTS) >= _STARTS_KEPT:
-        del _STARTS[next(iter(_STARTS))]
-    _STARTS[key] = (controller, runs, args)
+    _keep(_STARTS, key, (controller, runs, args), _STARTS_KEPT)
     return args
 
 
