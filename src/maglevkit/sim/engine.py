@@ -178,9 +178,10 @@ class InputArgs(NamedTuple):
     force: np.ndarray
     #: Added mass, kg, (1, T) or (m, T).
     mass: np.ndarray
-    #: Sensor noise, V, (T, m): sample-major, so that a sample's noise of the runs is
-    #: contiguous.
+    #: Sensor noise as standard normal draws, (m, T), each run's stream in its row; the
+    #: loop scales them by ``noise_std``, V, as it reads them.
     noise: np.ndarray
+    noise_std: float
     #: Each run's position, m, and velocity, m/s, at t = 0, (m,).
     z0: np.ndarray
     v0: np.ndarray
@@ -475,7 +476,7 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, rec, stop):
     """
     sp, ap, pp, current_mode, z_lo, z_hi = plant
     ts, substeps, k_start, delay = clock
-    ref, spike, force, mass, noise, z0, v0 = inputs
+    ref, spike, force, mass, noise, noise_std, z0, v0 = inputs
     m = S.shape[0]
     n_t = rec.z.shape[0]
     h = ts / substeps
@@ -491,6 +492,7 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, rec, stop):
     alive = np.ones(m, dtype=np.bool_)
     stop[:] = n_t
     y = np.zeros(m)
+    noise_j = np.empty(m)  # the runs' noise at the sample, V
     sensor = sp[SP.kind]
     adc_on = sp[SP.adc_on] != 0.0
     hall_adc = sensor == SENSOR_HALL and adc_on
@@ -502,7 +504,8 @@ def _loop(P, S, model, plant, clock, inputs, max_speed, max_current, rec, stop):
     for j in range(n_t):
         slot = j % (delay + 1)  # the command's slot in the delay line
         due = (j + 1) % (delay + 1)  # the slot of the command applied now
-        noise_j = noise[j]
+        for k in range(m):
+            noise_j[k] = noise[k, j] * noise_std
         spike_j = spike[0, j]
         if hall_adc and m > 1:
             HALL_READINGS(sp, z, i, noise_j, u, spike_j, y)  # noqa: F821 (compiled_loop's)
@@ -715,20 +718,22 @@ def _windows(n_t: int, ts: float, control_start: float) -> tuple[int, int, float
     return metric_window(_grid(n_t, ts), control_start)
 
 
-def _noise(seeds: np.ndarray, n_t: int, std: float) -> np.ndarray:
-    """The sensor noise of runs seeded ``seeds`` (m,), V, (n_t, m) sample-major: each run's
-    stream of ``default_rng(seed).standard_normal`` times ``std`` (zeros when ``std`` is 0)."""
+def _noise(seeds: np.ndarray, n_t: int, std: float) -> tuple[np.ndarray, float]:
+    """The sensor noise of runs seeded ``seeds`` (m,): each run's stream of
+    ``default_rng(seed).standard_normal(n_t)`` in a row of a read-only (m, n_t) array, and
+    the factor, V, that scales it (``std``; zeros and 0 when ``std`` is not positive). The
+    loop scales each draw as it reads it, so no scaled or sample-major copy is made."""
     m = seeds.size
     if std <= 0:
-        return np.zeros((n_t, m))  # pages of zeros, never written
-    if m == 1:  # a run's stream is already sample-major
-        return np.multiply(_stream(int(seeds[0]), n_t)[:, None], std)
-    draws = np.empty((m, n_t))  # each run's stream, then sample-major
-    for row, seed in zip(draws, seeds.tolist(), strict=True):
-        np.random.default_rng(seed).standard_normal(out=row)
-    noise = np.empty((n_t, m))
-    np.multiply(draws.T, std, out=noise)
-    return noise
+        draws, std = np.zeros((m, n_t)), 0.0  # pages of zeros, never written
+    elif m == 1:  # a run alone: its stream (the kept one) as a row
+        draws = _stream(int(seeds[0]), n_t)[None, :]
+    else:
+        draws = np.empty((m, n_t))
+        for row, seed in zip(draws, seeds.tolist(), strict=True):
+            np.random.default_rng(seed).standard_normal(out=row)
+    draws.flags.writeable = False  # one array type for the loop, whichever the source
+    return draws, std
 
 
 def _joined(parts: list[np.ndarray]) -> np.ndarray:
@@ -870,7 +875,7 @@ def simulate(
         rows = slice(first_run, min(first_run + chunk, n))
         m = rows.stop - rows.start
         sig = scenario.signals(ts, control_start, rows)
-        noise = _noise(seeds[rows], n_t, noise_std)
+        noise, scale = _noise(seeds[rows], n_t, noise_std)
         rec = Recording(
             np.empty((n_t, m)),
             np.empty((n_channels, m, n_kept)),
@@ -889,6 +894,7 @@ def simulate(
             sig.force,
             np.ascontiguousarray(sig.added_mass),
             noise,
+            scale,
             z_init[rows],
             v_init[rows],
         )
