@@ -55,6 +55,8 @@ from maglevkit.validate import in_range, integer, positive
 
 _Z, _Y, _V, _I, _U, _Q, _R, _XM, _VM = range(len(CHANNELS))
 _N_CHANNELS = len(CHANNELS)
+#: The rows of the final window's record (``Recording.tail``).
+_TAIL_U, _TAIL_Q = range(2)
 
 #: Entries of a Hall sensor's vector (the head and its block), of the actuator vector.
 _HALL_LENGTH = HALL_SENSOR.stop
@@ -409,8 +411,8 @@ def _record(rec, k, j, saved, values):
         for c in range(rec.kept.shape[0]):
             rec.kept[c, k, saved] = values[c]
     if j >= rec.tail_start:
-        rec.tail[0, j - rec.tail_start, k] = values[_U]
-        rec.tail[1, j - rec.tail_start, k] = values[_Q]
+        rec.tail[_TAIL_U, j - rec.tail_start, k] = values[_U]
+        rec.tail[_TAIL_Q, j - rec.tail_start, k] = values[_Q]
     if j >= rec.first:
         add_sample(rec.sums, k, values[_Z], values[_R], values[_I], j >= rec.final_from)
 
@@ -902,8 +904,9 @@ def simulate(
         loop(p, states_k, model, plant, clock, inputs, rules.max_speed, rules.max_current,
              rec, stop)
         del sig, noise, inputs  # free the inputs before the metrics' temporaries (memory budget)
-        code = classify(rec.z, rec.tail[0], rec.tail[1], stop, k_start, *stops, *q_limits,
-                        p[:, list(controller.limit_columns)], rules.saturation_fraction)
+        code = classify(rec.z, rec.tail[_TAIL_U], rec.tail[_TAIL_Q], stop, k_start, *stops,
+                        *q_limits, p[:, list(controller.limit_columns)],
+                        rules.saturation_fraction)
         sums = rec.sums
         if sums_after:
             zw, rw, iw = (rec.kept[c, :, first:] for c in (_Z, _R, _I))

@@ -95,6 +95,10 @@ class Metrics:
         return cls(*(np.concatenate([getattr(p, name) for p in parts]) for name in METRIC_NAMES))
 
 
+#: The rows of the running sums (:func:`add_sample`): the IAE without its factor ``Ts``,
+#: the peak ``|i|``, the sum of ``r`` over the final part.
+IAE, PEAK, REF_SUM = range(3)
+
 #: Default settling band, a fraction of the step size.
 THRESHOLD = 0.02
 #: Default length of the final window whose means give the final values, s.
@@ -170,14 +174,16 @@ def window_metrics(
     ``sums`` (3, n) the running sums of :func:`add_sample` over it (the simulator adds each
     sample as it goes); the last ``n_final`` samples are the final part.
     """
-    settling, overshoot, error, final = _position_metrics(tw, zw, sums[2], n_final, threshold)
-    return Metrics(settling, overshoot, error, sums[0] * ts, sums[1], final)
+    settling, overshoot, error, final = _position_metrics(
+        tw, zw, sums[REF_SUM], n_final, threshold
+    )
+    return Metrics(settling, overshoot, error, sums[IAE] * ts, sums[PEAK], final)
 
 
 def new_sums(n: int) -> np.ndarray:
     """Running sums of n runs before their first sample, (3, n): see :func:`add_sample`."""
     sums = np.zeros((3, n))
-    sums[1] = -np.inf
+    sums[PEAK] = -np.inf
     return sums
 
 
@@ -187,10 +193,10 @@ def add_sample(sums, k, z, r, i, final):
     to its running sums ``sums`` (3, n): the IAE without its factor ``Ts``, the peak
     ``|i|`` (a NaN propagates, as in NumPy) and, if ``final``, the sum of ``r`` over the
     final part. The samples must come in time order (the sums' last bits depend on it)."""
-    sums[0, k] += abs(r - z)
-    sums[1, k] = _nan_max(sums[1, k], abs(i))
+    sums[IAE, k] += abs(r - z)
+    sums[PEAK, k] = _nan_max(sums[PEAK, k], abs(i))
     if final:
-        sums[2, k] += r
+        sums[REF_SUM, k] += r
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -201,7 +207,7 @@ def window_sums(zw, rw, iw, final_from):
     n, w = zw.shape
     sums = np.zeros((3, n))
     for k in range(n):
-        sums[1, k] = -np.inf
+        sums[PEAK, k] = -np.inf
         for j in range(w):
             add_sample(sums, k, zw[k, j], rw[k, j], iw[k, j], j >= final_from)
     return sums
