@@ -62,12 +62,16 @@ _TAIL_U, _TAIL_Q = range(2)
 _HALL_LENGTH = HALL_SENSOR.stop
 _ACTUATOR_LENGTH = ACTUATOR.stop
 
-#: Bytes of full-resolution samples per chunk of a batch (a batch runs in chunks of runs).
+#: Bytes of all channels' samples per chunk of a batch (a batch runs in chunks of runs):
+#: 88 runs of 10 s, the fastest chunk measured for the paper's batch (44 and 177 runs
+#: took 5-10 % more CPU, 22 and 355 runs 20-40 % more), though the loop keeps only ``z``
+#: at every sample.
 CHUNK_BYTES = 64_000_000
 
-#: Peak bytes per run and sample of :func:`simulate`: the full-resolution channels (72),
-#: the per-sample inputs and noise (48) and the metrics' temporaries; 139 measured for one
-#: run of the paper's PD (tracemalloc), rounded up.
+#: Peak bytes per run and sample of :func:`simulate`, an upper bound: every channel kept
+#: at every sample (72), the per-sample inputs and noise and the metrics' temporaries;
+#: 74-149 measured (tracemalloc: a run alone, 50-run batches, with and without a reference
+#: model), a batch keeping ``z`` and ``u`` every 10th sample 18.
 BYTES_PER_SAMPLE = 160
 
 #: Threads that run chunks of a batch at once (the compiled loop releases the GIL).
