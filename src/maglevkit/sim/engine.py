@@ -222,16 +222,24 @@ class RigArgs(NamedTuple):
     rest_reading: np.ndarray
 
 
-def _keep(cache: dict, key: Any, entry: Any, size: int) -> None:
-    """``cache[key] = entry``, first dropping the oldest entries so that at most ``size``
-    remain (safe when threads share the cache: ``list`` of a dict is taken at once)."""
+def _kept(cache: dict, size: int, sources: tuple, extra: tuple, make: Any) -> Any:
+    """``make()``, kept in ``cache`` for the objects ``sources`` it is read from (by
+    identity: they are frozen) and the hashable ``extra``; the oldest entries are dropped
+    so that at most ``size`` remain (safe when threads share the cache: ``list`` of a dict
+    is taken at once). The cache holds the sources, so their ids are not reused while kept."""
+    key = (*map(id, sources), *extra)
+    entry = cache.get(key)
+    if entry is not None and all(a is b for a, b in zip(entry[0], sources, strict=True)):
+        return entry[1]
+    value = make()
     for old in list(cache)[: max(0, len(cache) - size + 1)]:
         cache.pop(old, None)
-    cache[key] = entry
+    cache[key] = (sources, value)
+    return value
 
 
-#: :func:`rig_args` of the last rigs simulated: (rig, nominal, args) by their ids.
-_RIGS: dict[tuple[int, int], tuple[Any, Any, RigArgs]] = {}
+#: :func:`rig_args` of the last rigs simulated (:func:`_kept`).
+_RIGS: dict[tuple, tuple[tuple, RigArgs]] = {}
 
 #: How many (rig, nominal) pairs :data:`_RIGS` keeps.
 _RIGS_KEPT = 8
@@ -248,10 +256,11 @@ def rig_args(rig: Any, nominal: Any = None) -> RigArgs:
     MaglevError
         When ``rig`` cannot be the true plant of ``nominal``, or for a bad delay.
     """
-    key = (id(rig), id(nominal))
-    kept = _RIGS.get(key)
-    if kept is not None and kept[0] is rig and kept[1] is nominal:
-        return kept[2]
+    return _kept(_RIGS, _RIGS_KEPT, (rig, nominal), (), lambda: _read_rig(rig, nominal))
+
+
+def _read_rig(rig: Any, nominal: Any) -> RigArgs:
+    """:func:`rig_args`, worked out."""
     if nominal is not None:
         rig.check_plant_of(nominal)
     sp = np.ascontiguousarray(rig.sensor_params(nominal), dtype=float)
@@ -272,7 +281,6 @@ def rig_args(rig: Any, nominal: Any = None) -> RigArgs:
         measure_many(sp, np.full(1, stops[0]), rest, rest, rest),
     )
     args.rest_reading.flags.writeable = False
-    _keep(_RIGS, key, (rig, nominal, args), _RIGS_KEPT)
     return args
 
 
@@ -291,8 +299,8 @@ class ScenarioArgs(NamedTuple):
     seeds: np.ndarray
 
 
-#: :func:`scenario_args` of the last scenarios simulated: (scenario, rig args, args) by ids.
-_SCENARIOS: dict[tuple[int, int, int], tuple[Any, RigArgs, ScenarioArgs]] = {}
+#: :func:`scenario_args` of the last scenarios simulated (:func:`_kept`).
+_SCENARIOS: dict[tuple, tuple[tuple, ScenarioArgs]] = {}
 
 #: How many (scenario, rig, n) triples :data:`_SCENARIOS` keeps.
 _SCENARIOS_KEPT = 8
@@ -310,10 +318,12 @@ def scenario_args(scenario: Scenario, rig: RigArgs, n: int) -> ScenarioArgs:
         For a duration within the control start, a reference level or a start position
         outside the stops.
     """
-    key = (id(scenario), id(rig), n)
-    kept = _SCENARIOS.get(key)
-    if kept is not None and kept[0] is scenario and kept[1] is rig:
-        return kept[2]
+    return _kept(_SCENARIOS, _SCENARIOS_KEPT, (scenario, rig), (n,),
+                 lambda: _read_scenario(scenario, rig, n))
+
+
+def _read_scenario(scenario: Scenario, rig: RigArgs, n: int) -> ScenarioArgs:
+    """:func:`scenario_args`, worked out."""
     stops = (rig.plant.z_lo, rig.plant.z_hi)
     if scenario.duration <= rig.control_start:
         raise MaglevError(
@@ -335,11 +345,9 @@ def scenario_args(scenario: Scenario, rig: RigArgs, n: int) -> ScenarioArgs:
         starts, which = (z_init, [0]) if n == 1 else np.unique(z_init, return_inverse=True)
         rest = np.zeros(starts.size)
         y_init = measure_many(rig.plant.sp, starts, rest, rest, rest)[which]
-    args = ScenarioArgs(
+    return ScenarioArgs(
         sample_index(scenario.duration, rig.ts) + 1, z_init, v_init, y_init, scenario.seeds(n)
     )
-    _keep(_SCENARIOS, key, (scenario, rig, args), _SCENARIOS_KEPT)
-    return args
 
 
 class StartArgs(NamedTuple):
@@ -355,8 +363,8 @@ class StartArgs(NamedTuple):
     states: np.ndarray
 
 
-#: :func:`start_args` of the last runs simulated: (controller, scenario args, args) by ids.
-_STARTS: dict[tuple[int, int], tuple[Any, ScenarioArgs, StartArgs]] = {}
+#: :func:`start_args` of the last runs simulated (:func:`_kept`).
+_STARTS: dict[tuple, tuple[tuple, StartArgs]] = {}
 
 #: How many (controller, scenario args) pairs :data:`_STARTS` keeps.
 _STARTS_KEPT = 8
@@ -368,10 +376,12 @@ def start_args(controller: Any, rig: RigArgs, runs: ScenarioArgs) -> StartArgs:
     fixed when it is built, and its start state depends on them and the start readings
     alone (:meth:`~maglevkit.control.base.Controller.fresh_state`; its current state is
     not read, and not changed)."""
-    key = (id(controller), id(runs))
-    kept = _STARTS.get(key)
-    if kept is not None and kept[0] is controller and kept[1] is runs:
-        return kept[2]
+    return _kept(_STARTS, _STARTS_KEPT, (controller, runs), (),
+                 lambda: _read_start(controller, rig, runs))
+
+
+def _read_start(controller: Any, rig: RigArgs, runs: ScenarioArgs) -> StartArgs:
+    """:func:`start_args`, worked out."""
     slots = tuple(int(c) for c in controller.reference_slots)
     args = StartArgs(
         compiled_loop(type(controller).kernel, rig.plant.pp),
@@ -379,7 +389,6 @@ def start_args(controller: Any, rig: RigArgs, runs: ScenarioArgs) -> StartArgs:
         controller.fresh_state(runs.z0.size, runs.y0),
     )
     args.states.flags.writeable = False
-    _keep(_STARTS, key, (controller, runs, args), _STARTS_KEPT)
     return args
 
 
@@ -630,11 +639,18 @@ def _compiled_pass(fn: Any, stamp: str) -> Any:
     this module's file only)."""
     key = (fn.__name__, stamp)
     if key not in _PASSES:
-        name = f"{fn.__name__}_{stamp}"
-        copy = types.FunctionType(fn.__code__, globals(), name)
-        copy.__qualname__ = name
-        _PASSES[key] = njit(nogil=True, error_model="numpy", cache=True)(copy)
+        _PASSES[key] = _compiled_copy(fn, globals(), f"{fn.__name__}_{stamp}", cache=True)
     return _PASSES[key]
+
+
+def _compiled_copy(fn: Any, scope: dict, name: str, cache: bool) -> Any:
+    """``fn``'s code under the name ``name`` with the globals ``scope``, compiled
+    (``nogil``, NumPy's error model) and, with ``cache``, kept in Numba's disk cache under
+    that name."""
+    copy = types.FunctionType(fn.__code__, scope, name)
+    copy.__qualname__ = name
+    copy.__doc__ = fn.__doc__
+    return njit(nogil=True, error_model="numpy", cache=cache)(copy)
 
 
 def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
@@ -668,10 +684,7 @@ def compiled_loop(kernel: Any, pp: np.ndarray) -> Any:
         scope = {**globals(), "control": kernel, "LAW": law,
                  "HALL_READINGS": _compiled_pass(_hall_readings, passes),
                  "ACTUATIONS": _compiled_pass(_actuations, passes)}
-        copy = types.FunctionType(_loop.__code__, scope, name)
-        copy.__qualname__ = name
-        copy.__doc__ = _loop.__doc__
-        _LOOPS[key] = njit(nogil=True, error_model="numpy", cache=stamp is not None)(copy)
+        _LOOPS[key] = _compiled_copy(_loop, scope, name, cache=stamp is not None)
     return _LOOPS[key]
 
 
@@ -680,39 +693,39 @@ def sample_bytes(n_runs: int, n_samples: int) -> float:
     return float(BYTES_PER_SAMPLE) * n_runs * n_samples
 
 
-#: The longest stream of a run alone that :func:`_stream` keeps, samples (1 MB).
+#: The longest noise stream or time grid of which :func:`_keeps_last` keeps the last one,
+#: samples (1 MB).
 _STREAM_KEPT = 2**17
 
 
-def _stream(seed: int, n_t: int) -> np.ndarray:
-    """``default_rng(seed).standard_normal(n_t)``, (n_t,) read-only; the last one of at most
-    :data:`_STREAM_KEPT` samples is kept, so a run repeated with the same seed (a design
-    loop, a benchmark) does not draw it again (the draws cost 13 ns a sample)."""
-    if n_t > _STREAM_KEPT:
-        return np.random.default_rng(seed).standard_normal(n_t)
-    return _kept_stream(seed, n_t)
+def _keeps_last(make: Any) -> Any:
+    """``make(n_t, arg)`` (an (n_t,) array), with its last result kept read-only when
+    ``n_t`` is at most :data:`_STREAM_KEPT`: a run repeated with the same seed and length
+    (a design loop, a benchmark) neither draws its noise nor builds its grid again. The
+    engine only reads these arrays."""
+    @functools.lru_cache(maxsize=1)
+    def kept(n_t: int, arg: Any) -> np.ndarray:
+        out = make(n_t, arg)
+        out.flags.writeable = False
+        return out
+
+    @functools.wraps(make)
+    def get(n_t: int, arg: Any) -> np.ndarray:
+        return make(n_t, arg) if n_t > _STREAM_KEPT else kept(n_t, arg)
+
+    return get
 
 
-@functools.lru_cache(maxsize=1)
-def _kept_stream(seed: int, n_t: int) -> np.ndarray:
-    """:func:`_stream`'s kept draws."""
-    draws = np.random.default_rng(seed).standard_normal(n_t)
-    draws.flags.writeable = False
-    return draws
+@_keeps_last
+def _stream(n_t: int, seed: int) -> np.ndarray:
+    """``default_rng(seed).standard_normal(n_t)``, (n_t,) (the draws cost 13 ns a sample)."""
+    return np.random.default_rng(seed).standard_normal(n_t)
 
 
+@_keeps_last
 def _grid(n_t: int, ts: float) -> np.ndarray:
-    """The sample times ``np.arange(n_t) * ts``, s, (n_t,); the last grid of at most
-    :data:`_STREAM_KEPT` samples is kept (13 us to build for 10 s). The engine only reads
-    it and hands a trajectory a copy."""
-    if n_t > _STREAM_KEPT:
-        return np.arange(n_t) * ts
-    return _kept_grid(n_t, ts)
-
-
-@functools.lru_cache(maxsize=1)
-def _kept_grid(n_t: int, ts: float) -> np.ndarray:
-    """:func:`_grid`'s kept times."""
+    """The sample times ``np.arange(n_t) * ts``, s, (n_t,) (13 us to build for 10 s); a
+    trajectory gets a copy."""
     return np.arange(n_t) * ts
 
 
@@ -733,7 +746,7 @@ def _noise(seeds: np.ndarray, n_t: int, std: float) -> tuple[np.ndarray, float]:
     if std <= 0:
         draws, std = np.zeros((m, n_t)), 0.0  # pages of zeros, never written
     elif m == 1:  # a run alone: its stream (the kept one) as a row
-        draws = _stream(int(seeds[0]), n_t)[None, :]
+        draws = _stream(n_t, int(seeds[0]))[None, :]
     else:
         draws = np.empty((m, n_t))
         for row, seed in zip(draws, seeds.tolist(), strict=True):
