@@ -26,12 +26,18 @@ KINDS = ["pd", "mpd", "tdc", "tdc-fd"]
 Y = 1e-3 + 1e-4 * np.sin(np.arange(50) / 7.0)
 
 
-@pytest.mark.parametrize("kind", KINDS)
-def test_state_read_copy_reset_round_trip(kind):
+def warmed(kind):
+    """A controller of ``kind`` after 20 updates from a reset at 1 mm."""
     c = make(kind)
     c.reset(1, 1e-3)
     for y in Y[:20]:
         c.update(y, 1.2e-3)
+    return c
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_state_read_copy_reset_round_trip(kind):
+    c = warmed(kind)
     saved, twin = c.state, c.copy()
     a = [c.update(y, 1.2e-3)[0] for y in Y[20:]]
     b = [twin.update(y, 1.2e-3)[0] for y in Y[20:]]
@@ -46,10 +52,7 @@ def test_state_read_copy_reset_round_trip(kind):
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_fresh_state_is_the_reset_state_and_leaves_the_controller_alone(kind):
-    c = make(kind)
-    c.reset(1, 1e-3)
-    for y in Y[:20]:
-        c.update(y, 1.2e-3)
+    c = warmed(kind)
     saved, params = c.state, c.params.copy()
     y0 = [0.9e-3, 1e-3, 1.1e-3]
     fresh = c.fresh_state(3, y0)
