@@ -14,6 +14,7 @@ import contextlib
 import math
 import multiprocessing
 import os
+import pickle
 import re
 import signal
 import unicodedata
@@ -166,7 +167,16 @@ def draw_png(draw: Callable[..., object], *args: object) -> None:
         draw(*args)
         return
     pool, pending = _PARALLEL[-1]
-    pending.append(pool.apply_async(draw, args))
+    # Pickled now, in the caller's thread: the pool's own feeder thread would pickle them
+    # later, while this thread goes on building figures (Matplotlib is not thread-safe)
+    # and may change what the arguments refer to.
+    pending.append(pool.apply_async(_draw_pickled, (pickle.dumps((draw, args)),)))
+
+
+def _draw_pickled(blob: bytes) -> None:
+    """:func:`draw_png`'s call in a worker: ``draw(*args)`` from their pickle."""
+    draw, args = pickle.loads(blob)
+    draw(*args)
 
 
 @contextlib.contextmanager
